@@ -1,0 +1,72 @@
+"""Supports: clamps (full, the paper's per-element preset, or any set of free components) and pins.
+
+A support fixes nodal coordinate components at their reference values; the solvers eliminate them.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+from .coordinates import split_component
+from .dofs import DofMap
+
+
+class ClampPreset(enum.Enum):
+    FULL = "full"    # every coordinate of the node fixed
+    PAPER = "paper"  # the paper's clamp: the element's ``paper_clamp_free`` components left free
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """Clamp the node at X = ``at``.
+
+    ``preset = "full"`` fixes every coordinate; ``"paper"`` leaves the element's ``paper_clamp_free``
+    components free (the root section may contract laterally, REPRODUCTION.md); ``free`` adds components
+    to leave free (``"r_Y-.y"``).
+    """
+
+    at: float = 0.0
+    preset: ClampPreset = ClampPreset.FULL
+    free: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.preset, ClampPreset):
+            try:
+                object.__setattr__(self, "preset", ClampPreset(self.preset))
+            except ValueError:
+                raise ValueError(f"preset: unknown clamp preset {self.preset!r}; known: full, paper") from None
+        if isinstance(self.free, str):
+            object.__setattr__(self, "free", (self.free,))
+        object.__setattr__(self, "free", tuple(self.free))
+        for spec in self.free:
+            split_component(spec)
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]:
+        node = dofs.beam.node_at(self.at)
+        el = dofs.beam.element
+        fixed = set(dofs.node_dofs(node))
+        free = list(self.free)
+        if self.preset is ClampPreset.PAPER:
+            free += list(el.paper_clamp_free)
+        for spec in free:
+            name, _ = split_component(spec)
+            if name not in el.coordinates:
+                raise ValueError(f"free: {spec!r} is not a component of element {el.name!r}")
+            fixed.discard(dofs.component(node, spec))
+        return fixed
+
+
+@dataclass(frozen=True)
+class Pin:
+    """Fix the position of the node at X = ``at`` and leave it free to rotate (revolute in 2D,
+    spherical in 3D)."""
+
+    at: float = 0.0
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]:
+        node = dofs.beam.node_at(self.at)
+        return set(dofs.node_dofs(node, ("r",)))
+
+
+Constraint = Clamp | Pin

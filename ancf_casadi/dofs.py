@@ -1,0 +1,66 @@
+"""Global numbering of the nodal coordinates; selection by name, never by position.
+
+Global index of component ``k`` of coordinate ``c`` at node ``n``: ``(n * coords_per_node + c) * dim + k``.
+Element ``e`` owns nodes ``e`` and ``e + 1``, so its coordinates are one contiguous block.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .coordinates import AXES, split_component
+from .mesh import Beam
+
+
+@dataclass(frozen=True)
+class DofMap:
+    beam: Beam
+
+    @property
+    def n_dofs(self) -> int:
+        return self.beam.n_nodes * self.beam.element.dofs_per_node
+
+    def index(self, node: int, coordinate: str, axis: int) -> int:
+        el = self.beam.element
+        if coordinate not in el.coordinates:
+            raise ValueError(f"coordinate: {coordinate!r} is not a coordinate of element {el.name!r} "
+                             f"({', '.join(el.coordinates)})")
+        if not 0 <= axis < el.dim:
+            raise ValueError(f"component: axis {AXES[axis] if axis < 3 else axis} does not exist in {el.dim}D")
+        return (node * el.coords_per_node + el.coordinates.index(coordinate)) * el.dim + axis
+
+    def component(self, node: int, spec: str) -> int:
+        """Index of ``"r_Y-.y"`` at ``node``."""
+        name, axis = split_component(spec)
+        return self.index(node, name, axis)
+
+    def node_dofs(self, node: int, coordinates: tuple[str, ...] | None = None) -> list[int]:
+        el = self.beam.element
+        names = el.coordinates if coordinates is None else coordinates
+        return [self.index(node, c, k) for c in names for k in range(el.dim)]
+
+    def element_dofs(self) -> np.ndarray:
+        """(n_elements, n_dofs per element) global indices."""
+        dpn = self.beam.element.dofs_per_node
+        start = np.arange(self.beam.n_elements)[:, None] * dpn
+        return start + np.arange(2 * dpn)[None, :]
+
+    def reference(self) -> np.ndarray:
+        """Nodal coordinates of the straight, unstressed beam (r = (X, Y, Z))."""
+        el = self.beam.element
+        q = np.zeros(self.n_dofs)
+        for n, x in enumerate(self.beam.node_x):
+            for c, coord in enumerate(el.parsed):
+                start = (n * el.coords_per_node + c) * el.dim
+                q[start:start + el.dim] = coord.reference_value(x, self.beam.height, self.beam.width, el.dim)
+        return q
+
+    def scales(self) -> np.ndarray:
+        """A characteristic magnitude per coordinate: the beam length for positions, 1 for gradients,
+        1/length for second gradients (used to scale the unknowns of the solvers)."""
+        el = self.beam.element
+        per_coord = [self.beam.length ** (1 - c.order) for c in el.parsed]
+        per_node = np.repeat(per_coord, el.dim)
+        return np.tile(per_node, self.beam.n_nodes)

@@ -1,0 +1,87 @@
+"""An ANCF element is data: its nodal coordinates by name and its shape functions.
+
+Strain, energy, forces, tangent, mass, clamps and the tests are all derived from this data in shared code
+(:mod:`ancf_casadi.kernel`, :mod:`ancf_casadi.assembly`), so a new element is one small declaration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from ..coordinates import Coordinate, split_component
+
+# shape(xi, Y, Z, L, h, w) -> one scalar per (node, coordinate), node-major.  xi = X/L in [0, 1];
+# Y in [-h/2, h/2] and Z in [-w/2, w/2] are physical section coordinates.  Works on casadi SX/MX and floats.
+ShapeFn = Callable[..., Sequence]
+
+
+@dataclass(frozen=True)
+class Element:
+    """A two-node ANCF beam element.
+
+    Attributes:
+        name: registry name used by scenes and the command line (``"ne"``).
+        dim: 2 (planar, X–Y plane) or 3 (spatial).
+        coordinates: the nodal coordinate names of one node (each a vector of length ``dim``).
+        shape: the shape functions, one per (node, coordinate) in node-major order.
+        quadrature: Gauss points along X, Y (and Z) used for the strain energy.
+        paper_clamp_free: components left free by the paper's clamp (REPRODUCTION.md).
+        label: the name used in the paper's tables.
+        description: what the element is for.
+    """
+
+    name: str
+    dim: int
+    coordinates: tuple[str, ...]
+    shape: ShapeFn = field(repr=False, compare=False)
+    quadrature: tuple[int, ...]
+    paper_clamp_free: tuple[str, ...] = ()
+    label: str = ""
+    description: str = ""
+    nodes: int = 2
+
+    def __post_init__(self) -> None:
+        if self.dim not in (2, 3):
+            raise ValueError(f"dim: must be 2 or 3, got {self.dim}")
+        if len(self.quadrature) != self.dim:
+            raise ValueError(f"quadrature: needs {self.dim} orders, got {self.quadrature}")
+        for c in self.coordinates:
+            Coordinate.parse(c)
+        for spec in self.paper_clamp_free:
+            name, axis = split_component(spec)
+            if name not in self.coordinates or axis >= self.dim:
+                raise ValueError(f"paper_clamp_free: {spec!r} is not a component of element {self.name!r}")
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.dim, self.coordinates, self.quadrature))
+
+    @property
+    def parsed(self) -> tuple[Coordinate, ...]:
+        return tuple(Coordinate.parse(c) for c in self.coordinates)
+
+    @property
+    def coords_per_node(self) -> int:
+        return len(self.coordinates)
+
+    @property
+    def dofs_per_node(self) -> int:
+        return self.coords_per_node * self.dim
+
+    @property
+    def n_shape(self) -> int:
+        return self.nodes * self.coords_per_node
+
+    @property
+    def n_dofs(self) -> int:
+        return self.nodes * self.dofs_per_node
+
+    def summary(self) -> dict:
+        return {
+            "name": self.name,
+            "dim": self.dim,
+            "coordinates_per_node": list(self.coordinates),
+            "n_coordinates": self.n_dofs,
+            "label": self.label or self.name,
+            "description": self.description,
+        }

@@ -1,0 +1,107 @@
+"""Straight uniform beams: geometry, nodes, connectivity and the reference nodal coordinates."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .elements import Element, get_element
+
+
+def _positive(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name}: must be a positive finite number, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class Beam:
+    """A straight beam along X, meshed uniformly.
+
+    Args:
+        element: an element name (``"ne"``) or an :class:`Element`.
+        length: along X (m).
+        height: along Y (m), in the plane of a planar beam.
+        width: along Z (m); for a planar beam the out-of-plane thickness that scales its energy.
+        n_elements: number of elements (>= 1).
+    """
+
+    element: Element
+    length: float
+    height: float
+    width: float
+    n_elements: int
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "element", get_element(self.element))
+        for name in ("length", "height", "width"):
+            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        n = self.n_elements
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"n_elements: must be a positive integer, got {n!r}")
+        object.__setattr__(self, "n_elements", int(n))
+
+    @property
+    def dim(self) -> int:
+        return self.element.dim
+
+    @property
+    def element_length(self) -> float:
+        return self.length / self.n_elements
+
+    @property
+    def geom(self) -> list[float]:
+        """The element geometry vector ``[L_e, h, w]`` fed to the element graphs."""
+        return [self.element_length, self.height, self.width]
+
+    @property
+    def n_nodes(self) -> int:
+        return self.n_elements + 1
+
+    @property
+    def node_x(self) -> np.ndarray:
+        return np.linspace(0.0, self.length, self.n_nodes)
+
+    @property
+    def area(self) -> float:
+        return self.height * self.width
+
+    @property
+    def second_moment(self) -> float:
+        """I_z = w h^3 / 12 (bending in the X–Y plane)."""
+        return self.width * self.height**3 / 12.0
+
+    @property
+    def volume(self) -> float:
+        return self.length * self.area
+
+    def node_at(self, x: float, what: str = "at") -> int:
+        """The node at X = ``x``; a ValueError naming ``what`` if there is none."""
+        x = float(x)
+        if not math.isfinite(x):
+            raise ValueError(f"{what}: must be finite, got {x}")
+        pos = x / self.element_length
+        k = round(pos)
+        if abs(pos - k) > 1e-9 * max(1.0, abs(pos)) or not 0 <= k <= self.n_elements:
+            raise ValueError(f"{what}: no node at X = {x} (nodes at multiples of {self.element_length:g} in "
+                             f"[0, {self.length:g}])")
+        return int(k)
+
+    def locate(self, x: float, what: str = "at") -> tuple[int, float]:
+        """The element containing X = ``x`` and the local coordinate xi in [0, 1]."""
+        x = float(x)
+        tol = 1e-12 * self.length
+        if not math.isfinite(x) or x < -tol or x > self.length + tol:
+            raise ValueError(f"{what}: X = {x} lies outside the beam [0, {self.length:g}]")
+        pos = min(max(x / self.element_length, 0.0), float(self.n_elements))
+        e = min(int(math.floor(pos)), self.n_elements - 1)
+        return e, pos - e
+
+    def with_elements(self, n_elements: int) -> Beam:
+        return Beam(self.element, self.length, self.height, self.width, n_elements)

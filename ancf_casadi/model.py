@@ -1,0 +1,191 @@
+"""The model: a beam, its material, supports and loads, exposed as pure casadi Functions.
+
+Unknowns are the free nodal coordinates ``x`` (the supported components eliminated); the full vector is
+``q = q_fixed + P x``.  Every Function takes ``(x, lam, mat)``: the load factor ``lam`` scales every load
+and ``mat = [E, nu, k_s]`` is the material, both symbolic, so one graph serves a whole load path or
+parameter sweep.  The model holds no solver state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from .assembly import Scatter, mass_matrix, point_matrix
+from .constraints import Clamp, Pin
+from .dofs import DofMap
+from .kernel import energy_derivatives
+from .loads import Gravity, PointForce, PointMoment
+from .materials import Material
+from .mesh import Beam
+
+
+@dataclass(frozen=True)
+class ModelFunctions:
+    """The casadi Functions of a model; inputs ``(x, lam, mat)`` unless said otherwise."""
+
+    potential: ca.Function   # -> total potential energy U - lam W (conservative part)
+    residual: ca.Function    # -> R = dU/dx - lam (dW/dx + P^T Q)
+    tangent: ca.Function     # -> K = dR/dx, sparse
+    strain_energy: ca.Function  # -> U
+    newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
+
+
+@dataclass(frozen=True)
+class Model:
+    """A beam model.  Validates all input on construction, before any graph is built.
+
+    Args:
+        beam: the meshed beam.
+        material: its material (the law must match the element's dimension).
+        constraints: clamps and pins.
+        loads: point forces, point moments and gravity, all scaled by the load factor.
+    """
+
+    beam: Beam
+    material: Material
+    constraints: tuple = ()
+    loads: tuple = ()
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.beam, Beam):
+            raise ValueError(f"beam: expected a Beam, got {type(self.beam).__name__}")
+        if not isinstance(self.material, Material):
+            raise ValueError(f"material: expected a Material, got {type(self.material).__name__}")
+        object.__setattr__(self, "constraints", tuple(self.constraints))
+        object.__setattr__(self, "loads", tuple(self.loads))
+        el = self.beam.element
+        if self.material.law.dim != el.dim:
+            raise ValueError(f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
+                             f"element {el.name!r} is {el.dim}D")
+        dofs = self.dofs
+        for c in self.constraints:
+            if not isinstance(c, (Clamp, Pin)):
+                raise ValueError(f"constraints: unknown constraint {c!r}")
+            c.fixed_dofs(dofs)
+        for load in self.loads:
+            if isinstance(load, Gravity):
+                load.validate(dofs)
+                if self.material.density is None:
+                    raise ValueError("density: gravity needs the material's density")
+            elif isinstance(load, (PointForce, PointMoment)):
+                load.validate(dofs)
+            else:
+                raise ValueError(f"loads: unknown load {load!r}")
+
+    # ---- numbering -------------------------------------------------------------------------------
+    @cached_property
+    def dofs(self) -> DofMap:
+        return DofMap(self.beam)
+
+    @cached_property
+    def q_ref(self) -> np.ndarray:
+        return self.dofs.reference()
+
+    @cached_property
+    def fixed(self) -> np.ndarray:
+        fixed: set[int] = set()
+        for c in self.constraints:
+            fixed |= c.fixed_dofs(self.dofs)
+        return np.array(sorted(fixed), dtype=int)
+
+    @cached_property
+    def free(self) -> np.ndarray:
+        return np.setdiff1d(np.arange(self.dofs.n_dofs), self.fixed)
+
+    @property
+    def n_free(self) -> int:
+        return int(self.free.size)
+
+    @cached_property
+    def free_index(self) -> np.ndarray:
+        idx = -np.ones(self.dofs.n_dofs, dtype=int)
+        idx[self.free] = np.arange(self.free.size)
+        return idx
+
+    @property
+    def x_ref(self) -> np.ndarray:
+        return self.q_ref[self.free].copy()
+
+    @property
+    def x_scale(self) -> np.ndarray:
+        return self.dofs.scales()[self.free]
+
+    @property
+    def conservative(self) -> bool:
+        return all(not isinstance(ld, PointMoment) or ld.conservative for ld in self.loads)
+
+    @property
+    def mat(self) -> list[float]:
+        return self.material.params
+
+    def full(self, x) -> np.ndarray:
+        """All nodal coordinates from the free ones."""
+        q = self.q_ref.copy()
+        q[self.free] = np.asarray(x, dtype=float).ravel()
+        return q
+
+    # ---- graphs ----------------------------------------------------------------------------------
+    @cached_property
+    def scatter(self) -> Scatter:
+        return Scatter.build(self.dofs.element_dofs(), self.free_index, self.n_free)
+
+    @cached_property
+    def functions(self) -> ModelFunctions:
+        beam, el = self.beam, self.beam.element
+        n_el, n_e = beam.n_elements, el.n_dofs
+        x = ca.MX.sym("x", self.n_free)
+        lam = ca.MX.sym("lam")
+        mat = ca.MX.sym("mat", 3)
+        P = ca.DM.triplet(self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free),
+                          self.dofs.n_dofs, self.n_free)
+        q_fixed = self.q_ref.copy()
+        q_fixed[self.free] = 0.0
+        q = ca.DM(q_fixed) + P @ x
+        # elastic part: the element kernel mapped over the mesh, scattered
+        kernel = energy_derivatives(el, self.material.law).map(n_el)
+        qe = ca.reshape(q[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
+        u_e, g_e, h_e = kernel(qe, ca.DM(beam.geom), mat)
+        strain = ca.sum2(u_e)
+        sc = self.scatter
+        grad = sc.grad @ ca.vec(g_e)
+        hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))
+        # loads
+        work: ca.MX = ca.MX(0)
+        force = ca.MX.zeros(self.dofs.n_dofs)
+        for load in self.loads:
+            terms = (load.terms(self.dofs, q, self.material.density) if isinstance(load, Gravity)
+                     else load.terms(self.dofs, q))
+            work = work + terms.work
+            if terms.force is not None:
+                force = force + terms.force
+        load_grad = ca.gradient(work, x) + P.T @ force
+        load_jac = ca.jacobian(load_grad, x)
+        residual = grad - lam * load_grad
+        tangent = hess - lam * load_jac
+        inputs, names = [x, lam, mat], ["x", "lam", "mat"]
+        dx = -ca.solve(tangent, residual, "csparse")
+        return ModelFunctions(
+            potential=ca.Function("potential", inputs, [strain - lam * work], names, ["Pi"]),
+            residual=ca.Function("residual", inputs, [residual], names, ["R"]),
+            tangent=ca.Function("tangent", inputs, [tangent], names, ["K"]),
+            strain_energy=ca.Function("strain_energy", inputs, [strain], names, ["U"]),
+            newton_step=ca.Function("newton_step", inputs, [residual, dx], names, ["R", "dx"]),
+        )
+
+    @cached_property
+    def mass(self) -> ca.DM:
+        """Consistent mass matrix over all coordinates (needs the density)."""
+        if self.material.density is None:
+            raise ValueError("density: the mass matrix needs the material's density")
+        return mass_matrix(self.dofs, self.material.density)
+
+    # ---- post-processing -------------------------------------------------------------------------
+    def point(self, q, x: float) -> tuple[np.ndarray, np.ndarray]:
+        """(position, r_X) of the centreline point X = ``x`` for nodal coordinates ``q``."""
+        idx, s, s_x = point_matrix(self.dofs, x)
+        qe = np.asarray(q, dtype=float)[idx]
+        return s @ qe, s_x @ qe
