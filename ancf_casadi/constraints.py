@@ -69,4 +69,27 @@ class Pin:
         return set(dofs.node_dofs(node, ("r",)))
 
 
-Constraint = Clamp | Pin
+@dataclass(frozen=True)
+class Symmetry:
+    """Mirror symmetry of a spatial beam about the X–Y plane (Z = 0).
+
+    Fixes, at every node, the coordinate components that change sign under the reflection Z -> -Z
+    (those with an odd count of Z-derivatives plus z-axis), at their reference value 0.  A scene loaded
+    in the X–Y plane then solves only for the symmetric deformation: half the unknowns, and no sideways
+    (lateral–torsional) buckling mode.
+    """
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]:
+        el = dofs.beam.element
+        if el.dim != 3:
+            raise ValueError(f"constraints: symmetry about Z = 0 needs a spatial element, {el.name!r} is planar")
+        fixed = set()
+        for node in range(dofs.beam.n_nodes):
+            for coord in el.parsed:
+                for axis in range(3):
+                    if (coord.derivative[2] + (axis == 2)) % 2:
+                        fixed.add(dofs.index(node, coord.name, axis))
+        return fixed
+
+
+Constraint = Clamp | Pin | Symmetry

@@ -1,7 +1,9 @@
 """Element kernels: the strain energy of one element as a casadi graph, and its AD derivatives.
 
-``U_e(q_e, geom, mat) = sum_gp w_gp psi(E(F_gp)) L h w`` with ``F = [r_X r_Y (r_Z)]`` from the shape
-functions, the Green–Lagrange strain ``E`` and the law's energy density ``psi = 1/2 eps^T D eps``.
+``U_e(u_e, geom, mat) = sum_gp w_gp psi(E(H_gp)) L h w`` for the nodal displacements ``u_e`` from the
+straight reference (where F = I): ``H = [u_X u_Y (u_Z)]`` from the shape functions, the Green–Lagrange
+strain ``E = (H + H^T + H^T H) / 2`` (Eq. 17 without the cancellation of ``|r_X|^2 - 1``, so round-off
+scales with the strain, not with the modulus) and the law's energy density ``psi = 1/2 eps^T D eps``.
 Geometry ``geom = [L, h, w]`` and material ``mat = [E, nu, k_s]`` are symbolic inputs: one kernel per
 (element, law) serves every mesh, section, material and load step.  Gradient and Hessian are taken here,
 at element level, so that assembly only scatters.
@@ -9,6 +11,7 @@ at element level, so that assembly only scatters.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cache
 
 import casadi as ca
@@ -19,17 +22,19 @@ from .quadrature import tensor_rule
 from .shapes import shape_function
 
 
-def deformation_gradient(element: Element, q, xi, y, z, geom):
-    """F = [r_X, r_Y(, r_Z)] at a point, for element coordinates ``q`` (node-major)."""
+def gradient_field(element: Element, q, xi, y, z, geom):
+    """[r_X, r_Y(, r_Z)] at a point for element coordinates ``q`` (node-major); applied to nodal
+    displacements it gives the displacement gradient H = F - I."""
     _, s_x, s_y, s_z = shape_function(element)(xi, y, z, geom)
     qm = ca.reshape(q, element.dim, element.n_shape)
     cols = [s_x, s_y, s_z][: element.dim]
     return qm @ ca.vertcat(*cols).T
 
 
-def energy_density_at(element: Element, law: Law, q, xi, y, z, geom, mat):
+def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat):
+    """psi at a point for nodal displacements ``u`` from the straight reference (F = I + H)."""
     D = elasticity_matrix(law, mat)
-    eps = voigt_strain(deformation_gradient(element, q, xi, y, z, geom))
+    eps = voigt_strain(gradient_field(element, u, xi, y, z, geom))
     return 0.5 * ca.dot(eps, D @ eps)
 
 
@@ -42,9 +47,9 @@ def _check_law(element: Element, law: Law) -> None:
 
 @cache
 def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None = None) -> ca.Function:
-    """``U(q, geom, mat) -> energy`` of one element (SX graph, built once per element, law and rule)."""
+    """``U(u, geom, mat) -> energy`` of one element (SX graph, built once per element, law and rule)."""
     _check_law(element, law)
-    q = ca.SX.sym("q", element.n_dofs)
+    q = ca.SX.sym("u", element.n_dofs)
     geom = ca.SX.sym("geom", 3)
     mat = ca.SX.sym("mat", 3)
     pts, wts = tensor_rule(quadrature or element.quadrature)
@@ -54,17 +59,35 @@ def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None
         energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat)
     energy *= length * height * width
     return ca.Function(f"U_{element.name}_{law.value}", [q, geom, mat], [energy],
-                       ["q", "geom", "mat"], ["U"])
+                       ["u", "geom", "mat"], ["U"])
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """The element's energy graphs, each an SX Function of ``(u, geom, mat)``, built from one expression.
+
+    Separate Functions for the energy, the gradient and the Hessian, so that evaluating the energy (in a
+    line search, say) does not pay for the Hessian.
+    """
+
+    energy: ca.Function    # -> U
+    gradient: ca.Function  # -> (U, grad)
+    hessian: ca.Function   # -> hess (dense, symmetric)
 
 
 @cache
-def energy_derivatives(element: Element, law: Law, quadrature: tuple[int, ...] | None = None) -> ca.Function:
-    """``(q, geom, mat) -> (U, grad U, hess U)`` of one element; Hessian dense and symmetric."""
+def element_kernel(element: Element, law: Law, quadrature: tuple[int, ...] | None = None) -> Kernel:
+    """The :class:`Kernel` of ``element`` under ``law`` (built once per element, law and rule)."""
     U = strain_energy(element, law, quadrature)
-    q = ca.SX.sym("q", element.n_dofs)
+    u = ca.SX.sym("u", element.n_dofs)
     geom = ca.SX.sym("geom", 3)
     mat = ca.SX.sym("mat", 3)
-    energy = U(q, geom, mat)
-    hess, grad = ca.hessian(energy, q)
-    return ca.Function(f"dU_{element.name}_{law.value}", [q, geom, mat], [energy, grad, ca.densify(hess)],
-                       ["q", "geom", "mat"], ["U", "grad", "hess"])
+    energy = U(u, geom, mat)
+    hess, grad = ca.hessian(energy, u)
+    args, names = [u, geom, mat], ["u", "geom", "mat"]
+    tag = f"{element.name}_{law.value}"
+    return Kernel(
+        energy=U,
+        gradient=ca.Function(f"gU_{tag}", args, [energy, grad], names, ["U", "grad"]),
+        hessian=ca.Function(f"hU_{tag}", args, [ca.densify(hess)], names, ["hess"]),
+    )

@@ -128,11 +128,10 @@ def elasticity_matrix(law: Law, params) -> ca.SX:
     return d
 
 
-def voigt_strain(F) -> ca.SX:
-    """Green–Lagrange strain of the deformation gradient ``F`` (dim x dim) in Voigt form (Eq. 17)."""
-    C = F.T @ F
-    if F.shape[0] == 2:
-        return ca.vertcat(0.5 * (C[0, 0] - 1), 0.5 * (C[1, 1] - 1), C[0, 1])
-    return ca.vertcat(
-        0.5 * (C[0, 0] - 1), 0.5 * (C[1, 1] - 1), 0.5 * (C[2, 2] - 1), C[1, 2], C[0, 2], C[0, 1]
-    )
+def voigt_strain(H) -> ca.SX:
+    """Green–Lagrange strain ``(H + H^T + H^T H) / 2`` of the displacement gradient ``H = F - I``
+    (dim x dim) in Voigt form with engineering shears (paper Eq. 17)."""
+    G = H + H.T + H.T @ H  # = 2 E = F^T F - I
+    if H.shape[0] == 2:
+        return ca.vertcat(0.5 * G[0, 0], 0.5 * G[1, 1], G[0, 1])
+    return ca.vertcat(0.5 * G[0, 0], 0.5 * G[1, 1], 0.5 * G[2, 2], G[1, 2], G[0, 2], G[0, 1])

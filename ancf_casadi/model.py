@@ -1,7 +1,8 @@
 """The model: a beam, its material, supports and loads, exposed as pure casadi Functions.
 
-Unknowns are the free nodal coordinates ``x`` (the supported components eliminated); the full vector is
-``q = q_fixed + P x``.  Every Function takes ``(x, lam, mat)``: the load factor ``lam`` scales every load
+Unknowns ``x`` are the displacements of the free nodal coordinates from the straight reference (the
+supported components eliminated): ``q = q_ref + P x``.  Working in displacements keeps the round-off of the
+strains proportional to the strains themselves.  Every Function takes ``(x, lam, mat)``: the load factor ``lam`` scales every load
 and ``mat = [E, nu, k_s]`` is the material, both symbolic, so one graph serves a whole load path or
 parameter sweep.  The model holds no solver state.
 """
@@ -15,9 +16,9 @@ import casadi as ca
 import numpy as np
 
 from .assembly import Scatter, mass_matrix, point_matrix
-from .constraints import Clamp, Pin
+from .constraints import Clamp, Pin, Symmetry
 from .dofs import DofMap
-from .kernel import energy_derivatives
+from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
 from .materials import Material
 from .mesh import Beam
@@ -63,7 +64,7 @@ class Model:
                              f"element {el.name!r} is {el.dim}D")
         dofs = self.dofs
         for c in self.constraints:
-            if not isinstance(c, (Clamp, Pin)):
+            if not isinstance(c, (Clamp, Pin, Symmetry)):
                 raise ValueError(f"constraints: unknown constraint {c!r}")
             c.fixed_dofs(dofs)
         for load in self.loads:
@@ -108,7 +109,8 @@ class Model:
 
     @property
     def x_ref(self) -> np.ndarray:
-        return self.q_ref[self.free].copy()
+        """The unknowns of the reference configuration (zero displacement)."""
+        return np.zeros(self.n_free)
 
     @property
     def x_scale(self) -> np.ndarray:
@@ -123,9 +125,9 @@ class Model:
         return self.material.params
 
     def full(self, x) -> np.ndarray:
-        """All nodal coordinates from the free ones."""
+        """All nodal coordinates from the free displacements ``x``."""
         q = self.q_ref.copy()
-        q[self.free] = np.asarray(x, dtype=float).ravel()
+        q[self.free] += np.asarray(x, dtype=float).ravel()
         return q
 
     # ---- graphs ----------------------------------------------------------------------------------
@@ -142,14 +144,15 @@ class Model:
         mat = ca.MX.sym("mat", 3)
         P = ca.DM.triplet(self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free),
                           self.dofs.n_dofs, self.n_free)
-        q_fixed = self.q_ref.copy()
-        q_fixed[self.free] = 0.0
-        q = ca.DM(q_fixed) + P @ x
+        u = P @ x
+        q = ca.DM(self.q_ref) + u
         # elastic part: the element kernel mapped over the mesh, scattered
-        kernel = energy_derivatives(el, self.material.law).map(n_el)
-        qe = ca.reshape(q[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
-        u_e, g_e, h_e = kernel(qe, ca.DM(beam.geom), mat)
-        strain = ca.sum2(u_e)
+        kernel = element_kernel(el, self.material.law)
+        ue = ca.reshape(u[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
+        geom = ca.DM(beam.geom)
+        strain = ca.sum2(kernel.energy.map(n_el)(ue, geom, mat))
+        _, g_e = kernel.gradient.map(n_el)(ue, geom, mat)
+        h_e = kernel.hessian.map(n_el)(ue, geom, mat)
         sc = self.scatter
         grad = sc.grad @ ca.vec(g_e)
         hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))

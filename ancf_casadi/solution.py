@@ -1,0 +1,90 @@
+"""Solutions with a status whose members carry their messages."""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class Status(enum.Enum):
+    CONVERGED = "converged"
+    MAX_ITERATIONS = "max_iterations"
+    DIVERGED = "diverged"
+    STEP_TOO_SMALL = "step_too_small"
+    SOLVER_ERROR = "solver_error"
+
+    @property
+    def message(self) -> str:
+        return {
+            Status.CONVERGED: "converged to the requested tolerance",
+            Status.MAX_ITERATIONS: "stopped at the iteration limit before reaching the tolerance",
+            Status.DIVERGED: "diverged (non-finite or growing residual)",
+            Status.STEP_TOO_SMALL: "the load step was halved to its minimum without a converged solve",
+            Status.SOLVER_ERROR: "the solver reported an error",
+        }[self]
+
+    @property
+    def ok(self) -> bool:
+        return self is Status.CONVERGED
+
+
+class SolveError(RuntimeError):
+    """A solve that did not converge; ``solution`` holds what was reached."""
+
+    def __init__(self, status: Status, detail: str, solution=None):
+        super().__init__(f"{status.value}: {status.message}{'; ' + detail if detail else ''}")
+        self.status = status
+        self.solution = solution
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One corrector solve at a fixed load factor."""
+
+    x: np.ndarray
+    status: Status
+    iterations: int
+    detail: str = ""
+    history: tuple[np.ndarray, ...] = ()
+
+
+@dataclass(frozen=True)
+class StaticSolution:
+    """An equilibrium of ``model`` at load factor ``lam``."""
+
+    model: object
+    x: np.ndarray
+    lam: float
+    status: Status
+    iterations: int
+    build_s: float
+    solve_s: float
+    load_steps: tuple[float, ...] = ()
+    history: tuple[np.ndarray, ...] = field(default=(), repr=False)
+    detail: str = ""
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.model.full(self.x)
+
+    def point(self, x: float) -> dict:
+        """Position, displacement and rotation (rad, of r_X in the X–Y plane) of the centreline at X."""
+        pos, r_x = self.model.point(self.q, x)
+        ref, _ = self.model.point(self.model.q_ref, x)
+        return {
+            "X": float(x),
+            "position": pos.tolist(),
+            "displacement": (pos - ref).tolist(),
+            "rotation": math.atan2(r_x[1], r_x[0]),
+        }
+
+    def tip(self) -> dict:
+        return self.point(self.model.beam.length)
+
+    def history_points(self, x: float) -> np.ndarray:
+        """Displacement of the centreline point X at every recorded iteration, (n_iter, dim)."""
+        ref, _ = self.model.point(self.model.q_ref, x)
+        return np.array([self.model.point(self.model.full(h), x)[0] - ref for h in self.history])
