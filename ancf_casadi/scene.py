@@ -1,0 +1,214 @@
+"""Scene files (TOML): a beam, its material, supports, loads and the analysis to run.
+
+The format is documented in the README.  Every error names the offending key (``beam.elements``,
+``load[1].value``) and is raised before any graph is built.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .constraints import Clamp, Pin, Symmetry
+from .dofs import DofMap
+from .loads import Gravity, PointForce, PointMoment
+from .materials import Material, paper_shear_factor
+from .mesh import Beam
+from .model import Model
+from .solvers.statics import Ipopt, Newton
+
+
+class SceneError(ValueError):
+    """A scene file error; the message starts with the offending key."""
+
+
+class AnalysisKind(enum.Enum):
+    STATIC = "static"
+    PATH = "path"
+    DYNAMIC = "dynamic"
+
+
+@dataclass(frozen=True)
+class StaticAnalysis:
+    """Solve at the full load (``lambda_end``), stepping the load automatically when a step fails."""
+
+    steps: int = 1
+    lambda_end: float = 1.0
+    solver: Ipopt | Newton = Ipopt()
+
+
+@dataclass(frozen=True)
+class Scene:
+    model: Model
+    analysis: StaticAnalysis
+
+
+def _reraise(where: str, exc: ValueError, keys: dict[str, str]) -> SceneError:
+    msg = str(exc)
+    param, sep, rest = msg.partition(":")
+    if sep and " " not in param.strip():
+        key = keys.get(param.strip(), param.strip())
+        return SceneError(f"{where}.{key}:{rest}")
+    return SceneError(f"{where}: {msg}")
+
+
+def _table(data: dict, name: str, allowed: set[str], required: set[str] = frozenset()) -> dict:
+    if not isinstance(data, dict):
+        raise SceneError(f"{name}: must be a table")
+    for k in data:
+        if k not in allowed:
+            raise SceneError(f"{name}.{k}: unknown key; allowed: {', '.join(sorted(allowed))}")
+    for k in sorted(required):
+        if k not in data:
+            raise SceneError(f"{name}.{k}: missing")
+    return data
+
+
+def _beam(data: dict) -> Beam:
+    d = _table(data, "beam", {"element", "length", "height", "width", "elements"},
+               {"element", "length", "height", "width", "elements"})
+    try:
+        return Beam(d["element"], d["length"], d["height"], d["width"], d["elements"])
+    except ValueError as exc:
+        raise _reraise("beam", exc, {"n_elements": "elements"}) from None
+
+
+def _material(data: dict) -> Material:
+    d = _table(data, "material", {"law", "E", "nu", "density", "shear_factor"}, {"law", "E", "nu"})
+    ks = d.get("shear_factor", 1.0)
+    if ks == "paper":
+        nu = d["nu"]
+        if not isinstance(nu, (int, float)) or not -1 < nu < 0.5:
+            raise SceneError(f"material.nu: Poisson's ratio must lie in (-1, 0.5), got {nu!r}")
+        ks = paper_shear_factor(nu)
+    elif isinstance(ks, str) or isinstance(ks, bool):
+        raise SceneError(f"material.shear_factor: must be 'paper' or a number, got {ks!r}")
+    try:
+        return Material(d["law"], d["E"], d["nu"], d.get("density"), ks)
+    except ValueError as exc:
+        raise _reraise("material", exc, {}) from None
+
+
+def _constraint(i: int, data: dict):
+    where = f"constraint[{i}]"
+    d = _table(data, where, {"kind", "at", "preset", "free"}, {"kind"})
+    kind = d["kind"]
+    try:
+        if kind == "clamp":
+            free = d.get("free", ())
+            if not isinstance(free, (list, tuple)) or not all(isinstance(s, str) for s in free):
+                raise SceneError(f"{where}.free: must be a list of strings like 'r_Y-.y'")
+            return Clamp(d.get("at", 0.0), d.get("preset", "full"), tuple(free))
+        extra = {"preset", "free"} & set(d)
+        if extra:
+            raise SceneError(f"{where}.{sorted(extra)[0]}: only a clamp takes this key")
+        if kind == "pin":
+            return Pin(d.get("at", 0.0))
+        if kind == "symmetry":
+            return Symmetry()
+    except ValueError as exc:
+        if isinstance(exc, SceneError):
+            raise
+        raise _reraise(where, exc, {}) from None
+    raise SceneError(f"{where}.kind: unknown constraint {kind!r}; known: clamp, pin, symmetry")
+
+
+def _load(i: int, data: dict):
+    where = f"load[{i}]"
+    d = _table(data, where, {"kind", "at", "value", "formulation"}, {"kind", "value"})
+    kind = d["kind"]
+    if kind in ("force", "moment") and "at" not in d:
+        raise SceneError(f"{where}.at: missing")
+    if kind == "force":
+        return PointForce(d["at"], d["value"])
+    if kind == "moment":
+        try:
+            return PointMoment(d["at"], d["value"], d.get("formulation", "rotation"))
+        except ValueError as exc:
+            raise _reraise(where, exc, {}) from None
+    if kind == "gravity":
+        if "at" in d:
+            raise SceneError(f"{where}.at: gravity acts on the whole beam; remove 'at'")
+        return Gravity(d["value"])
+    raise SceneError(f"{where}.kind: unknown load {kind!r}; known: force, moment, gravity")
+
+
+def _analysis(data: dict) -> StaticAnalysis:
+    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol"}, {"kind"})
+    try:
+        kind = AnalysisKind(d["kind"])
+    except ValueError:
+        raise SceneError(f"analysis.kind: unknown analysis {d['kind']!r}; known: static, path, dynamic") from None
+    if kind is not AnalysisKind.STATIC:
+        raise SceneError(f"analysis.kind: {kind.value!r} analyses are not available in this version; use 'static'")
+    steps = d.get("steps", 1)
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise SceneError(f"analysis.steps: must be a positive integer, got {steps!r}")
+    lam = d.get("lambda_end", 1.0)
+    if isinstance(lam, bool) or not isinstance(lam, (int, float)) or not math.isfinite(lam):
+        raise SceneError(f"analysis.lambda_end: must be a finite number, got {lam!r}")
+    tol = d.get("tol", 1e-10)
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
+        raise SceneError(f"analysis.tol: must be a positive number, got {tol!r}")
+    name = d.get("solver", "ipopt")
+    solvers = {"ipopt": Ipopt(tol=tol), "newton": Newton(tol=tol)}
+    if name not in solvers:
+        raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
+    return StaticAnalysis(steps, float(lam), solvers[name])
+
+
+def scene_from_dict(data: dict) -> Scene:
+    """Build and validate a scene from parsed TOML."""
+    _table(data, "scene", {"beam", "material", "constraint", "load", "analysis"}, {"beam", "material"})
+    beam = _beam(data["beam"])
+    material = _material(data["material"])
+    constraints = [_constraint(i, c) for i, c in enumerate(_list(data.get("constraint", []), "constraint"))]
+    loads = [_load(i, ld) for i, ld in enumerate(_list(data.get("load", []), "load"))]
+    analysis = _analysis(data.get("analysis", {"kind": "static"}))
+    if isinstance(analysis.solver, Ipopt):
+        for i, ld in enumerate(loads):
+            if isinstance(ld, PointMoment) and not ld.conservative:
+                raise SceneError(f"load[{i}].formulation: 'eq22' is not conservative; use solver = 'newton'")
+    dofs = DofMap(beam)
+    if material.law.dim != beam.dim:
+        raise SceneError(f"material.law: {material.law.value!r} is for {material.law.dim}D elements; "
+                         f"element {beam.element.name!r} is {beam.dim}D")
+    for i, c in enumerate(constraints):
+        try:
+            c.fixed_dofs(dofs)
+        except ValueError as exc:
+            raise _reraise(f"constraint[{i}]", exc, {}) from None
+    for i, ld in enumerate(loads):
+        try:
+            ld.validate(dofs)
+        except ValueError as exc:
+            raise _reraise(f"load[{i}]", exc, {}) from None
+        if isinstance(ld, Gravity) and material.density is None:
+            raise SceneError(f"material.density: load[{i}] (gravity) needs the density")
+    try:
+        model = Model(beam, material, constraints, loads)
+    except ValueError as exc:
+        raise SceneError(f"scene: {exc}") from None
+    return Scene(model, analysis)
+
+
+def _list(value, name: str) -> list:
+    if isinstance(value, dict):
+        return [value]
+    if not isinstance(value, list):
+        raise SceneError(f"{name}: must be an array of tables ([[{name}]])")
+    return value
+
+
+def load_scene(path: str | Path) -> Scene:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SceneError(f"scene: no such file {str(path)!r}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"scene: not valid TOML ({exc})") from None
+    return scene_from_dict(data)

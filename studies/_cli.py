@@ -1,0 +1,17 @@
+"""The ``__main__`` of every study: ``python -m studies.NAME [--out DIR] [--fast]``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def study_main(module, argv=None) -> int:
+    parser = argparse.ArgumentParser(prog=f"python -m studies.{module.NAME}", description=module.TITLE)
+    parser.add_argument("--out", type=Path, default=Path("ancf-out"))
+    parser.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
+    args = parser.parse_args(argv)
+    results = module.run(fast=args.fast)
+    for path in module.save(results, args.out):
+        print(path)
+    return 0

@@ -1,0 +1,229 @@
+"""Shared driver of the paper's static tables (Tables 2, 3 and 5): tip displacement against mesh.
+
+Settings (REPRODUCTION.md): Green–Lagrange strain, St. Venant–Kirchhoff; plane stress with the shear
+factor 10(1+nu)/(12+11nu) for the planar elements, Lamé with the same factor on the three shear moduli
+for ``shen`` (run in 3D with the beam's real section); Gauss 5 x 5 (Om–Sh 5 x 3, Shen 5 x 5 x 5); dead
+tip force at the centreline point (L, 0); tip moment through the exact rotation potential; the paper's
+per-element clamp, and the fully clamped root for comparison.  ``shen`` runs with mirror symmetry about
+Z = 0 (the in-plane solution the paper reports; see ``table5``: in full 3D the thick beam buckles sideways).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import ancf_casadi as ac
+from ancf_casadi.progress import Progress
+
+ELEMENTS = ("omsh", "shen", "patsh", "ne")
+MESHES = (5, 10, 20, 50, 100)
+FAST_MESHES = (5, 10)
+PAPER_CSV = Path(__file__).parent / "data" / "paper_tables.csv"
+COLUMNS = ("case", "element", "n_elements", "tip_ux", "tip_uy", "paper_tip_uy", "abs_error", "iterations",
+           "build_s", "solve_s")
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    table: str
+    height: float
+    width: float
+    force: float = 0.0   # tip force along -Y (N)
+    moment: float = 0.0  # tip moment M_z (N m)
+    length: float = 1.0
+    E: float = 2e11
+    nu: float = 0.3
+
+    @property
+    def EI(self) -> float:
+        return self.E * self.width * self.height**3 / 12.0
+
+
+CASES = {
+    "slender_force": Case("slender_force", "Table 2", 0.01, 0.01, force=10.0),
+    "slender_moment": Case("slender_moment", "Table 3", 0.01, 0.01, moment=-10.0),
+    "thick_force": Case("thick_force", "Table 5", 0.5, 0.1, force=1e8),
+}
+
+
+def paper_values() -> dict[tuple[str, str, int], float]:
+    """The printed tip displacements, keyed by (case, element, n_elements); n = 0 for the reference."""
+    rows = [ln for ln in PAPER_CSV.read_text().splitlines() if ln and not ln.startswith("#")]
+    reader = csv.DictReader(rows)
+    return {(r["case"], r["element"], int(r["n_elements"])): float(r["tip_uy"]) for r in reader}
+
+
+def build_model(case: Case, element: str, n_elements: int, clamp: ac.ClampPreset = ac.ClampPreset.PAPER,
+                symmetry: bool = True) -> ac.Model:
+    el = ac.get_element(element)
+    ks = ac.paper_shear_factor(case.nu)
+    law = ac.Law.ISOTROPIC if el.dim == 3 else ac.Law.PLANE_STRESS
+    material = ac.Material(law, case.E, case.nu, shear_factor=ks)
+    beam = ac.Beam(el, case.length, case.height, case.width, n_elements)
+    constraints: list = [ac.Clamp(0.0, clamp)]
+    if el.dim == 3 and symmetry:
+        constraints.append(ac.Symmetry())
+    loads: list = []
+    if case.force:
+        loads.append(ac.PointForce(case.length, (0.0, -case.force, 0.0)[: el.dim]))
+    if case.moment:
+        loads.append(ac.PointMoment(case.length, case.moment if el.dim == 2 else (0.0, 0.0, case.moment)))
+    return ac.Model(beam, material, constraints, loads)
+
+
+@dataclass
+class TableResults:
+    case: Case
+    rows: list[dict] = field(default_factory=list)          # the paper's clamp
+    full_clamp: list[dict] = field(default_factory=list)    # every root coordinate fixed
+    histories: dict[int, dict[str, list[float]]] = field(default_factory=dict)  # NE: mesh -> solver -> uy
+    kernel_build_s: dict[str, float] = field(default_factory=dict)
+    total_s: float = 0.0
+
+
+def _row(case: Case, element: str, n: int, sol: ac.StaticSolution, paper: dict) -> dict:
+    tip = sol.tip()["displacement"]
+    ref = paper.get((case.name, element, n), float("nan"))
+    return {
+        "case": case.name, "element": element, "n_elements": n,
+        "tip_ux": tip[0], "tip_uy": tip[1], "paper_tip_uy": ref, "abs_error": abs(tip[1] - ref),
+        "iterations": sol.iterations, "build_s": sol.build_s, "solve_s": sol.solve_s,
+    }
+
+
+def run_table(case_name: str, fast: bool = False, progress: bool | None = None,
+              elements: tuple[str, ...] = ELEMENTS, meshes: tuple[int, ...] | None = None,
+              full_clamp: bool = True) -> TableResults:
+    case = CASES[case_name]
+    meshes = meshes or (FAST_MESHES if fast else MESHES)
+    paper = paper_values()
+    res = TableResults(case)
+    clamps = (ac.ClampPreset.PAPER, ac.ClampPreset.FULL) if full_clamp else (ac.ClampPreset.PAPER,)
+    bar = Progress(len(elements) * len(meshes) * len(clamps), f"{case.table}", progress)
+    t_all = time.perf_counter()
+    for element in elements:
+        el = ac.get_element(element)
+        t0 = time.perf_counter()
+        ac.element_kernel(el, ac.Law.ISOTROPIC if el.dim == 3 else ac.Law.PLANE_STRESS)
+        res.kernel_build_s[element] = time.perf_counter() - t0
+        for clamp in clamps:
+            for n in meshes:
+                model = build_model(case, element, n, clamp)
+                record = element == "ne" and clamp is ac.ClampPreset.PAPER
+                sol = ac.solve_static(model, ac.Ipopt(record_history=record))
+                row = _row(case, element, n, sol, paper)
+                (res.rows if clamp is ac.ClampPreset.PAPER else res.full_clamp).append(row)
+                if record:
+                    newton = ac.solve_static(model, ac.Newton(record_history=True))
+                    res.histories[n] = {
+                        "ipopt": sol.history_points(case.length)[:, 1].tolist(),
+                        "newton": newton.history_points(case.length)[:, 1].tolist(),
+                    }
+                bar.advance(f"{element} n={n} {clamp.value}")
+    res.total_s = time.perf_counter() - t_all
+    return res
+
+
+def references(case: Case) -> dict[str, float]:
+    """Reference tip displacements: linear Euler–Bernoulli and the nonlinear inextensible solution
+    (elastica / circular arc) from :mod:`ancf_casadi.analytic`, and the paper's printed reference."""
+    paper = paper_values()
+    out = {"paper reference": paper[(case.name, "reference", 0)]}
+    if case.force:
+        out["Euler–Bernoulli (linear)"] = -ac.analytic.euler_bernoulli_force(case.force, case.length, case.EI)
+        if case.height / case.length < 0.1:
+            alpha = case.force * case.length**2 / case.EI
+            out["elastica (nonlinear)"] = ac.analytic.cantilever_elastica(alpha).uy * case.length
+    if case.moment:
+        out["Euler–Bernoulli (linear)"] = ac.analytic.euler_bernoulli_moment(case.moment, case.length, case.EI)
+        k = case.moment * case.length / case.EI
+        out["circular arc (nonlinear)"] = ac.analytic.circular_arc_tip(k)[1] * case.length
+    return out
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def save(res: TableResults, out_dir: Path, name: str) -> list[Path]:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / f"{name}.csv"]
+    _write_csv(paths[0], res.rows)
+    if res.full_clamp:
+        paths.append(out_dir / f"{name}_full_clamp.csv")
+        _write_csv(paths[-1], res.full_clamp)
+    summary = {
+        "case": asdict(res.case), "references": references(res.case), "kernel_build_s": res.kernel_build_s,
+        "total_s": res.total_s, "max_abs_error": max((r["abs_error"] for r in res.rows), default=None),
+        "ne_iteration_histories": {str(k): v for k, v in res.histories.items()},
+    }
+    paths.append(out_dir / f"{name}_summary.json")
+    paths[-1].write_text(json.dumps(summary, indent=2))
+    paths += _plot(res, out_dir, name)
+    return paths
+
+
+def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
+    from ancf_casadi.plotting import pyplot
+
+    plt = pyplot()
+    case = res.case
+    labels = {e: ac.get_element(e).label for e in ELEMENTS}
+    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(12, 4.8))
+    for i, element in enumerate(dict.fromkeys(r["element"] for r in res.rows)):
+        color = f"C{i}"
+        rows = [r for r in res.rows if r["element"] == element]
+        n = [r["n_elements"] for r in rows]
+        ax.plot(n, [r["tip_uy"] for r in rows], "o-", color=color, label=f"{labels[element]} (ours, paper clamp)")
+        ax.plot(n, [r["paper_tip_uy"] for r in rows], "x", color=color, ms=10, mew=2,
+                label=f"{labels[element]} (paper)")
+        full = [r for r in res.full_clamp if r["element"] == element]
+        if full:
+            ax.plot([r["n_elements"] for r in full], [r["tip_uy"] for r in full], "s--", color=color, mfc="none",
+                    label=f"{labels[element]} (full clamp)")
+        ax_err.loglog(n, [max(r["abs_error"], 1e-12) for r in rows], "o-", color=color, label=labels[element])
+    for j, (lbl, val) in enumerate(references(case).items()):
+        ax.axhline(val, color="k", ls=[":", "-.", "--"][j % 3], lw=1, label=f"{lbl}: {val:.8f}")
+    ax.set_xscale("log")
+    ax.set_xlabel("number of elements")
+    ax.set_ylabel("tip vertical displacement (m)")
+    ax.set_title(f"{case.table}: {case.name.replace('_', ' ')}")
+    ax.legend(fontsize=6.5, ncol=2)
+    ax_err.axhline(5e-8, color="r", ls="--", lw=1, label="5e-8 m")
+    ax_err.set_xlabel("number of elements")
+    ax_err.set_ylabel("|ours - paper| (m)")
+    ax_err.set_title("agreement with the printed values")
+    ax_err.legend(fontsize=8)
+    fig.tight_layout()
+    paths = [out_dir / f"{name}.png"]
+    fig.savefig(paths[0], dpi=130)
+    plt.close(fig)
+    if res.histories:
+        fig, ax = plt.subplots(figsize=(6.4, 4.5))
+        for i, (n, hist) in enumerate(sorted(res.histories.items())):
+            ax.plot(range(len(hist["ipopt"])), hist["ipopt"], "o-", color=f"C{i}", ms=3, label=f"IPOPT, {n} el.")
+            ax.plot(range(len(hist["newton"])), hist["newton"], "s--", color=f"C{i}", ms=3, mfc="none",
+                    label=f"Newton, {n} el.")
+        ref = references(case)
+        ax.axhline(ref["paper reference"], color="k", ls=":", lw=1, label="paper's analytical value")
+        ax.set_xlabel("solver iteration")
+        ax.set_ylabel("NE tip vertical displacement (m)")
+        ax.set_title(f"NE iteration history ({case.table}; paper Fig. {7 if case.force else 9})")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        paths.append(out_dir / f"{name}_iterations.png")
+        fig.savefig(paths[-1], dpi=130)
+        plt.close(fig)
+    return paths
