@@ -50,6 +50,15 @@ class Scatter:
         return cls(grad, hess, sparsity)
 
 
+def sparse_dm(rows, cols, vals, n_rows: int, n_cols: int) -> ca.DM:
+    """A sparse DM from triplets, summing duplicates (``DM.triplet`` keeps only one of them)."""
+    rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+    key = cols * n_rows + rows
+    uniq, inv = np.unique(key, return_inverse=True)
+    summed = np.bincount(inv, weights=np.asarray(vals, dtype=float), minlength=uniq.size)
+    return ca.DM.triplet((uniq % n_rows).tolist(), (uniq // n_rows).tolist(), ca.DM(summed), n_rows, n_cols)
+
+
 def element_mass(dofs: DofMap, density: float) -> np.ndarray:
     """Consistent element mass ``rho * int S^T S dV`` (paper Eqs. 11–12); constant."""
     beam = dofs.beam
@@ -73,8 +82,7 @@ def mass_matrix(dofs: DofMap, density: float) -> ca.DM:
         cols.append(cc.ravel())
         vals.append(me.ravel())
     n = dofs.n_dofs
-    return ca.DM.triplet(np.concatenate(rows).tolist(), np.concatenate(cols).tolist(),
-                         ca.DM(np.concatenate(vals)), n, n)
+    return sparse_dm(np.concatenate(rows), np.concatenate(cols), np.concatenate(vals), n, n)
 
 
 def point_matrix(dofs: DofMap, x: float, what: str = "at") -> tuple[np.ndarray, np.ndarray, np.ndarray]:

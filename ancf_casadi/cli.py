@@ -1,0 +1,143 @@
+"""The ``ancf-casadi`` command line: list elements, run studies, solve scene files.
+
+User errors print one line on stderr naming the offending key or value and exit with status 2, having
+written nothing; a solver that does not converge exits with status 1 and says its status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import numpy as np
+
+from .elements import ELEMENTS
+from .solution import SolveError, StaticSolution
+
+STUDY_GROUP = "ancf_casadi.studies"
+
+
+def _studies() -> dict[str, str]:
+    """Studies registered by installed packages (entry-point group ``ancf_casadi.studies``)."""
+    return {ep.name: ep.value for ep in entry_points(group=STUDY_GROUP)}
+
+
+def _fail(message: str, code: int = 2) -> int:
+    sys.stderr.write(f"ancf-casadi: error: {message}\n")
+    return code
+
+
+def cmd_elements(args) -> int:
+    rows = [e.summary() for e in ELEMENTS.values()]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for r in rows:
+        print(f"{r['name']:<8} {r['dim']}D  {r['n_coordinates']:>3} coords  {', '.join(r['coordinates_per_node']):<40} "
+              f"{r['description']}")
+    return 0
+
+
+def cmd_study(args) -> int:
+    studies = _studies()
+    if args.list or not args.name:
+        for name, target in sorted(studies.items()):
+            mod = importlib.import_module(target)
+            print(f"{name:<14} {mod.TITLE}")
+        return 0
+    if args.name not in studies:
+        return _fail(f"study: unknown study {args.name!r}; known: {', '.join(sorted(studies))}")
+    module = importlib.import_module(studies[args.name])
+    results = module.run(fast=args.fast)
+    for path in module.save(results, args.out):
+        print(path)
+    return 0
+
+
+def _nodes(sol: StaticSolution) -> list[list[float]]:
+    model = sol.model
+    out = []
+    for x in model.beam.node_x:
+        pos, _ = model.point(sol.q, float(x))
+        out.append([*map(float, pos), *([0.0] * (3 - len(pos)))])
+    return out
+
+
+def _pad3(v) -> list[float]:
+    v = [float(a) for a in v]
+    return v + [0.0] * (3 - len(v))
+
+
+def result_dict(sol: StaticSolution) -> dict:
+    tip = sol.tip()
+    return {
+        "status": sol.status.value,
+        "message": sol.status.message + (f"; {sol.detail}" if sol.detail else ""),
+        "lambda": sol.lam,
+        "tip": {"X": tip["X"], "position": _pad3(tip["position"]), "displacement": _pad3(tip["displacement"]),
+                "rotation": tip["rotation"]},
+        "iterations": sol.iterations,
+        "build_s": sol.build_s,
+        "solve_s": sol.solve_s,
+        "element": sol.model.beam.element.name,
+        "n_elements": sol.model.beam.n_elements,
+        "nodes": _nodes(sol),
+    }
+
+
+def cmd_solve(args) -> int:
+    from .scene import SceneError, load_scene
+    from .solvers.statics import solve_static
+
+    try:
+        scene = load_scene(args.scene)
+    except SceneError as exc:
+        return _fail(str(exc))
+    a = scene.analysis
+    try:
+        sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps)
+        code = 0
+    except SolveError as exc:
+        sol, code = exc.solution, 1
+        sys.stderr.write(f"ancf-casadi: solver did not converge: {exc}\n")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = result_dict(sol)
+    if not all(np.isfinite(result["tip"]["position"])):
+        result["status"] = "diverged"
+        code = 1
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    print(out / "result.json")
+    return code
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ancf-casadi", description="ANCF beams on CasADi")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("elements", help="list every element")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_elements)
+    p = sub.add_parser("study", help="run a study (tables and figures)")
+    p.add_argument("name", nargs="?")
+    p.add_argument("--list", action="store_true")
+    p.add_argument("--out", default="ancf-out")
+    p.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
+    p.set_defaults(func=cmd_study)
+    p = sub.add_parser("solve", help="run a scene file")
+    p.add_argument("scene")
+    p.add_argument("--out", default="ancf-out")
+    p.set_defaults(func=cmd_solve)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
