@@ -65,7 +65,7 @@ def element_mass(dofs: DofMap, density: float) -> np.ndarray:
     el = beam.element
     pts, wts = tensor_rule(el.quadrature)
     m = np.zeros((el.n_shape, el.n_shape))
-    for (xi, eta, zeta), wt in zip(pts, wts):
+    for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
         s = shape_values(el, beam.geom, xi, eta * beam.height, zeta * beam.width)[0]
         m += wt * np.outer(s, s)
     m *= density * beam.element_length * beam.area

@@ -93,7 +93,7 @@ class Gravity:
         g = _vector("value", self.value, beam.dim)
         pts, wts = tensor_rule(el.quadrature)
         s_int = np.zeros(el.n_shape)
-        for (xi, eta, zeta), wt in zip(pts, wts):
+        for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
             s_int += wt * shape_values(el, beam.geom, xi, eta * beam.height, zeta * beam.width)[0]
         fe = density * beam.element_length * beam.area * (expand(s_int, beam.dim).T @ g)
         f = np.zeros(dofs.n_dofs)

@@ -2,9 +2,9 @@
 
 Unknowns ``x`` are the displacements of the free nodal coordinates from the straight reference (the
 supported components eliminated): ``q = q_ref + P x``.  Working in displacements keeps the round-off of the
-strains proportional to the strains themselves.  Every Function takes ``(x, lam, mat)``: the load factor ``lam`` scales every load
-and ``mat = [E, nu, k_s]`` is the material, both symbolic, so one graph serves a whole load path or
-parameter sweep.  The model holds no solver state.
+strains proportional to the strains themselves.  Every Function takes ``(x, lam, mat)``: the load
+factor ``lam`` scales every load and ``mat = [E, nu, k_s]`` is the material, both symbolic, so one
+graph serves a whole load path or parameter sweep.  The model holds no solver state.
 """
 
 from __future__ import annotations

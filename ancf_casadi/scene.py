@@ -137,7 +137,7 @@ def _load(i: int, data: dict):
 
 
 def _analysis(data: dict) -> StaticAnalysis:
-    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol"}, {"kind"})
+    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter"}, {"kind"})
     try:
         kind = AnalysisKind(d["kind"])
     except ValueError:
@@ -153,8 +153,11 @@ def _analysis(data: dict) -> StaticAnalysis:
     tol = d.get("tol", 1e-10)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0:
         raise SceneError(f"analysis.tol: must be a positive number, got {tol!r}")
+    max_iter = d.get("max_iter", 200)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise SceneError(f"analysis.max_iter: must be a positive integer, got {max_iter!r}")
     name = d.get("solver", "ipopt")
-    solvers = {"ipopt": Ipopt(tol=tol), "newton": Newton(tol=tol)}
+    solvers = {"ipopt": Ipopt(tol=tol, max_iter=max_iter), "newton": Newton(tol=tol, max_iter=max_iter)}
     if name not in solvers:
         raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
     return StaticAnalysis(steps, float(lam), solvers[name])

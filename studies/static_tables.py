@@ -16,8 +16,6 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
