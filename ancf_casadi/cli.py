@@ -49,12 +49,15 @@ def cmd_study(args) -> int:
             mod = importlib.import_module(target)
             print(f"{name:<14} {mod.TITLE}")
         return 0
-    if args.name not in studies:
-        return _fail(f"study: unknown study {args.name!r}; known: {', '.join(sorted(studies))}")
-    module = importlib.import_module(studies[args.name])
-    results = module.run(fast=args.fast)
-    for path in module.save(results, args.out):
-        print(path)
+    names = sorted(studies) if args.name == "all" else [args.name]
+    for name in names:
+        if name not in studies:
+            return _fail(f"study: unknown study {name!r}; known: all, {', '.join(sorted(studies))}")
+    for name in names:
+        module = importlib.import_module(studies[name])
+        results = module.run(fast=args.fast)
+        for path in module.save(results, args.out):
+            print(path)
     return 0
 
 
@@ -121,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("elements", help="list every element")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_elements)
-    p = sub.add_parser("study", help="run a study (tables and figures)")
+    p = sub.add_parser("study", help="run a study (tables and figures); NAME = all runs every study")
     p.add_argument("name", nargs="?")
     p.add_argument("--list", action="store_true")
     p.add_argument("--out", default="ancf-out")

@@ -44,12 +44,15 @@ class Model:
         material: its material (the law must match the element's dimension).
         constraints: clamps and pins.
         loads: point forces, point moments and gravity, all scaled by the load factor.
+        threads: evaluate the element kernels on this many threads (worth it for large elements such as
+            ``shen``: about 1.9x on 2 cores; the small planar kernels are faster serial).
     """
 
     beam: Beam
     material: Material
     constraints: tuple = ()
     loads: tuple = ()
+    threads: int = 1
 
     def __post_init__(self) -> None:
         if not isinstance(self.beam, Beam):
@@ -58,6 +61,8 @@ class Model:
             raise ValueError(f"material: expected a Material, got {type(self.material).__name__}")
         object.__setattr__(self, "constraints", tuple(self.constraints))
         object.__setattr__(self, "loads", tuple(self.loads))
+        if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
+            raise ValueError(f"threads: must be a positive integer, got {self.threads!r}")
         el = self.beam.element
         if self.material.law.dim != el.dim:
             raise ValueError(f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
@@ -150,9 +155,12 @@ class Model:
         kernel = element_kernel(el, self.material.law)
         ue = ca.reshape(u[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
         geom = ca.DM(beam.geom)
-        strain = ca.sum2(kernel.energy.map(n_el)(ue, geom, mat))
-        _, g_e = kernel.gradient.map(n_el)(ue, geom, mat)
-        h_e = kernel.hessian.map(n_el)(ue, geom, mat)
+        def mapped(f: ca.Function) -> ca.Function:
+            return f.map(n_el, "thread", self.threads) if self.threads > 1 else f.map(n_el)
+
+        strain = ca.sum2(mapped(kernel.energy)(ue, geom, mat))
+        _, g_e = mapped(kernel.gradient)(ue, geom, mat)
+        h_e = mapped(kernel.hessian)(ue, geom, mat)
         sc = self.scatter
         grad = sc.grad @ ca.vec(g_e)
         hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))

@@ -73,7 +73,7 @@ def build_model(case: Case, element: str, n_elements: int, clamp: ac.ClampPreset
         loads.append(ac.PointForce(case.length, (0.0, -case.force, 0.0)[: el.dim]))
     if case.moment:
         loads.append(ac.PointMoment(case.length, case.moment if el.dim == 2 else (0.0, 0.0, case.moment)))
-    return ac.Model(beam, material, constraints, loads)
+    return ac.Model(beam, material, constraints, loads, threads=2 if el.dim == 3 else 1)
 
 
 @dataclass
