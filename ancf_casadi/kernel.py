@@ -17,25 +17,17 @@ from functools import cache
 import casadi as ca
 
 from .elements.base import Element
-from .materials import Law, elasticity_matrix, voigt_strain
+from .energies import continuum
+from .fields import PointField
+from .materials import Law
 from .quadrature import tensor_rule
-from .shapes import shape_function
-
-
-def gradient_field(element: Element, q, xi, y, z, geom):
-    """[r_X, r_Y(, r_Z)] at a point for element coordinates ``q`` (node-major); applied to nodal
-    displacements it gives the displacement gradient H = F - I."""
-    _, s_x, s_y, s_z = shape_function(element)(xi, y, z, geom)
-    qm = ca.reshape(q, element.dim, element.n_shape)
-    cols = [s_x, s_y, s_z][: element.dim]
-    return qm @ ca.vertcat(*cols).T
 
 
 def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat):
-    """psi at a point for nodal displacements ``u`` from the straight reference (F = I + H)."""
-    D = elasticity_matrix(law, mat)
-    eps = voigt_strain(gradient_field(element, u, xi, y, z, geom))
-    return 0.5 * ca.dot(eps, D @ eps)
+    """psi at a point for nodal displacements ``u`` from the straight reference (F = I + H), by the
+    element's own energy density (the continuum one unless it declares another)."""
+    density = element.density or continuum
+    return density(PointField(element, u, xi, y, z, geom), law, mat)
 
 
 def _check_law(element: Element, law: Law) -> None:

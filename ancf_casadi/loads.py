@@ -8,7 +8,8 @@ Point moments, two formulations (``MomentFormulation``):
 
 * ``ROTATION`` (default, conservative): ``W = M . theta(q)`` with the rotation angle of the section
   measured by ``atan2`` of a gradient projected on the plane normal to the moment component
-  (r_X in X–Y for M_z, r_Y in Y–Z for M_x, r_Z in Z–X for M_y).  Its variation is the exact planar
+  (r_X in X–Y for M_z, r_Y in Y–Z for M_x, r_Z in Z–X for M_y), unwrapped along the beam from the root
+  (:mod:`ancf_casadi.rotation`), so it stays correct past a rotation of pi.  Its variation is the exact planar
   rotation ``(e_z x r_X) . delta r_X / |r_X|^2``, so it fits an energy minimisation.
 * ``EQ22`` (the paper): the generalised force of Eq. 22,
   ``M_z S_X^T r_Y / (|r_X| |r_Y|)`` (+ the M_x, M_y terms in 3D); configuration dependent and
@@ -26,6 +27,7 @@ import numpy as np
 
 from .dofs import DofMap
 from .quadrature import tensor_rule
+from .rotation import section_angle
 from .shapes import expand, shape_values
 
 
@@ -156,8 +158,8 @@ class PointMoment:
             work = 0.0
             for k, g, t in triples:
                 if m[k] != 0.0:
-                    # the angle of r_g in the plane normal to axis k, from axis g towards axis t
-                    work += m[k] * ca.atan2(grads[g][t], grads[g][g])
+                    # the unwrapped angle of r_g in the plane normal to axis k, from axis g towards axis t
+                    work += m[k] * section_angle(dofs, q, self.at, axis=g, first=g, second=t)
             return LoadTerms(work=work)
         qe_force = 0.0
         for k, g, t in triples:

@@ -22,6 +22,7 @@ from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
 from .materials import Material
 from .mesh import Beam
+from .rotation import section_angle
 
 
 @dataclass(frozen=True)
@@ -195,6 +196,10 @@ class Model:
         return mass_matrix(self.dofs, self.material.density)
 
     # ---- post-processing -------------------------------------------------------------------------
+    def rotation(self, q, x: float) -> float:
+        """Angle (rad) of r_X in the X–Y plane at the centreline point X, unwrapped from the root."""
+        return float(section_angle(self.dofs, np.asarray(q, dtype=float), x))
+
     def point(self, q, x: float) -> tuple[np.ndarray, np.ndarray]:
         """(position, r_X) of the centreline point X = ``x`` for nodal coordinates ``q``."""
         idx, s, s_x = point_matrix(self.dofs, x)

@@ -63,3 +63,28 @@ def shape_values(element: Element, geom, xi: float, y: float = 0.0, z: float = 0
 def expand(values: np.ndarray, dim: int) -> np.ndarray:
     """The (dim, dim * n_shape) matrix ``[v_1 I, v_2 I, ...]`` of paper Eq. 3 for shape values ``v``."""
     return np.kron(values[None, :], np.eye(dim))
+
+
+@cache
+def shape_derivative(element: Element, order: tuple[int, int, int]) -> ca.Function:
+    """``(xi, Y, Z, geom) -> d^(a+b+c) S / dX^a dY^b dZ^c`` (a row of length ``element.n_shape``)."""
+    xi, y, z = ca.SX.sym("xi"), ca.SX.sym("Y"), ca.SX.sym("Z")
+    geom = ca.SX.sym("geom", 3)
+    expr = ca.vertcat(*element.shape(xi, y, z, geom[0], geom[1], geom[2])).T
+    for var, count, scale in ((xi, order[0], 1 / geom[0]), (y, order[1], 1), (z, order[2], 1)):
+        for _ in range(count):
+            expr = ca.jacobian(expr, var).T * scale
+    return ca.Function(f"dS_{element.name}_{''.join(map(str, order))}", [xi, y, z, geom], [expr])
+
+
+def quintic_hermite(xi, length):
+    """Quintic Hermite polynomials on [0, 1] for (value, slope, second derivative) at each end; slopes
+    scaled by the length, second derivatives by its square."""
+    return (
+        1 - 10 * xi**3 + 15 * xi**4 - 6 * xi**5,
+        length * (xi - 6 * xi**3 + 8 * xi**4 - 3 * xi**5),
+        length**2 * (xi**2 / 2 - 3 * xi**3 / 2 + 3 * xi**4 / 2 - xi**5 / 2),
+        10 * xi**3 - 15 * xi**4 + 6 * xi**5,
+        length * (-4 * xi**3 + 7 * xi**4 - 3 * xi**5),
+        length**2 * (xi**3 / 2 - xi**4 + xi**5 / 2),
+    )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import enum
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -71,14 +70,14 @@ class StaticSolution:
         return self.model.full(self.x)
 
     def point(self, x: float) -> dict:
-        """Position, displacement and rotation (rad, of r_X in the X–Y plane) of the centreline at X."""
-        pos, r_x = self.model.point(self.q, x)
+        """Position, displacement and rotation (rad, of r_X in the X–Y plane, unwrapped from the root) at X."""
+        pos, _ = self.model.point(self.q, x)
         ref, _ = self.model.point(self.model.q_ref, x)
         return {
             "X": float(x),
             "position": pos.tolist(),
             "displacement": (pos - ref).tolist(),
-            "rotation": math.atan2(r_x[1], r_x[0]),
+            "rotation": self.model.rotation(self.q, x),
         }
 
     def tip(self) -> dict:

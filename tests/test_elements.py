@@ -62,7 +62,8 @@ def test_nodal_interpolation(el):
 
 @pytest.mark.parametrize("el", ALL_ELEMENTS, ids=lambda e: e.name)
 def test_partition_of_unity_and_reference_field(el, rng):
-    """Position shape functions sum to one, and the reference coordinates reproduce r = (X, Y, Z)."""
+    """Position shape functions sum to one, and the reference coordinates reproduce r = (X, Y, Z)
+    (on the centreline only for an element without a section, such as a cable)."""
     S = shape_function(el)
     q0 = _element_ref(el)
     pos_idx = [n * el.coords_per_node + el.coordinates.index("r") for n in range(el.nodes)]
@@ -71,6 +72,8 @@ def test_partition_of_unity_and_reference_field(el, rng):
         xi, eta, zeta = rng.uniform(0, 1), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)
         if el.dim == 2:
             zeta = 0.0
+        if not el.has_section:
+            eta = zeta = 0.0
         s = np.array(S(xi, eta * h, zeta * w, GEOM)[0]).ravel()
         assert abs(s[pos_idx].sum() - 1.0) < 1e-13
         r = np.kron(s[None, :], np.eye(el.dim)) @ q0
@@ -138,12 +141,14 @@ def test_tangent_symmetric_and_gradient_matches_finite_differences(el, rng):
 
 @pytest.mark.parametrize("el", ALL_ELEMENTS, ids=lambda e: e.name)
 def test_declared_quadrature_is_exact(el, rng):
-    """The declared Gauss rule integrates the (polynomial) energy exactly: two more points change nothing."""
+    """The declared Gauss rule integrates a polynomial energy exactly: two more points change nothing.  The
+    cables' curvature is rational: there the rule is accurate to 1e-6 at strains of a few percent."""
     law = law_for(el)
     u = 0.05 * rng.normal(size=el.n_dofs)
     exact = float(strain_energy(el, law)(u, GEOM, MAT))
     richer = float(strain_energy(el, law, tuple(n + 2 for n in el.quadrature))(u, GEOM, MAT))
-    assert abs(exact - richer) <= 1e-12 * abs(richer)
+    polynomial = el.density is None or hasattr(el.density, "rules")
+    assert abs(exact - richer) <= (1e-12 if polynomial else 1e-6) * abs(richer)
 
 
 @pytest.mark.parametrize("el", ALL_ELEMENTS, ids=lambda e: e.name)

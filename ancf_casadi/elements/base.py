@@ -29,6 +29,8 @@ class Element:
         paper_clamp_free: components left free by the paper's clamp (REPRODUCTION.md).
         label: the name used in the paper's tables.
         description: what the element is for.
+        density: its strain energy density ``(field, law, mat) -> psi``; ``None`` is the continuum
+            St. Venant–Kirchhoff density of the paper (:mod:`ancf_casadi.energies`).
     """
 
     name: str
@@ -39,6 +41,7 @@ class Element:
     paper_clamp_free: tuple[str, ...] = ()
     label: str = ""
     description: str = ""
+    density: Callable | None = field(default=None, repr=False, compare=False)
     nodes: int = 2
 
     def __post_init__(self) -> None:
@@ -59,6 +62,11 @@ class Element:
     @property
     def parsed(self) -> tuple[Coordinate, ...]:
         return tuple(Coordinate.parse(c) for c in self.coordinates)
+
+    @property
+    def has_section(self) -> bool:
+        """Whether the coordinates describe the cross-section (a gradient along Y or Z); a cable's do not."""
+        return any(c.derivative[1] or c.derivative[2] for c in self.parsed)
 
     @property
     def coords_per_node(self) -> int:

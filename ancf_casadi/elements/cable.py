@@ -1,0 +1,27 @@
+"""Planar Euler–Bernoulli ANCF cable element (8 coordinates: r and r_X per node).
+
+The centreline only, cubic Hermite; energy of axial strain and exact curvature
+(``EA eps^2 / 2 + EI kappa^2 / 2``, :func:`ancf_casadi.energies.euler_bernoulli`).  Shear-rigid and without
+a section, so it neither locks nor models Poisson or shear: the baseline for slender scenes that need
+nothing more.  The curvature is rational in the coordinates: Gauss 5 x 1.
+"""
+
+from ..energies import euler_bernoulli
+from ..shapes import hermite
+from .base import Element
+
+
+def _shape(xi, y, z, length, height, width):
+    return hermite(xi, length)
+
+
+CABLE = Element(
+    name="cable",
+    dim=2,
+    coordinates=("r", "r_X"),
+    shape=_shape,
+    quadrature=(5, 1),
+    label="cable",
+    description="planar Euler–Bernoulli ANCF cable (axial strain + curvature); for slender scenes",
+    density=euler_bernoulli,
+)

@@ -1,0 +1,28 @@
+"""Planar Euler–Bernoulli ANCF cable of higher order (12 coordinates: r, r_X, r_XX per node).
+
+Quintic Hermite centreline, so the curvature varies quadratically inside an element (the cubic cable's
+varies linearly, and the shear-deformable elements' bending, carried by a linearly interpolated r_Y, is
+constant per element).  Same energy as ``cable``; Gauss 7 x 1.  The most accurate element per coordinate
+for slender beams that bend far (elastica, roll-up).
+"""
+
+from ..energies import euler_bernoulli
+from ..shapes import quintic_hermite
+from .base import Element
+
+
+def _shape(xi, y, z, length, height, width):
+    return quintic_hermite(xi, length)
+
+
+CABLE5 = Element(
+    name="cable5",
+    dim=2,
+    coordinates=("r", "r_X", "r_XX"),
+    shape=_shape,
+    quadrature=(7, 1),
+    paper_clamp_free=("r_XX.x", "r_XX.y"),  # a clamp fixes position and slope, not the curvature
+    label="cable-5",
+    description="planar Euler–Bernoulli ANCF cable with r_XX (quintic); most accurate for slender large rotation",
+    density=euler_bernoulli,
+)
