@@ -11,7 +11,7 @@ Build a beam, support it, load it, solve::
 """
 
 from . import analytic
-from .constraints import Clamp, ClampPreset, Pin, Symmetry
+from .constraints import Clamp, ClampPreset, Pin, Prescribed, Symmetry
 from .elements import ELEMENTS, Element, get_element
 from .kernel import element_kernel
 from .loads import Gravity, MomentFormulation, PointForce, PointMoment
@@ -19,12 +19,13 @@ from .materials import Law, Material, isotropic, paper_shear_factor, plane_strai
 from .mesh import Beam
 from .model import Model, ModelFunctions
 from .solution import SolveError, StaticSolution, Status
+from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
 from .solvers.statics import Ipopt, Newton, solve_static
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Beam", "Clamp", "ClampPreset", "ELEMENTS", "Element", "Gravity", "Ipopt", "Law", "Material", "Model",
+    "ArcLength", "Beam", "Clamp", "LoadControl", "PathSolution", "Predictor", "Prescribed", "continue_path", "ClampPreset", "ELEMENTS", "Element", "Gravity", "Ipopt", "Law", "Material", "Model",
     "ModelFunctions", "MomentFormulation", "Newton", "Pin", "PointForce", "PointMoment", "SolveError",
     "StaticSolution", "Status", "Symmetry", "analytic", "element_kernel", "get_element", "isotropic",
     "paper_shear_factor", "plane_strain", "plane_stress", "solve_static",

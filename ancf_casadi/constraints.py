@@ -6,6 +6,7 @@ A support fixes nodal coordinate components at their reference values; the solve
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 from .coordinates import split_component
@@ -92,4 +93,26 @@ class Symmetry:
         return fixed
 
 
-Constraint = Clamp | Pin | Symmetry
+@dataclass(frozen=True)
+class Prescribed:
+    """Prescribe the displacement ``value`` of one coordinate component (``"r.x"``) at the node X = ``at``
+    (the coordinate's value becomes its reference value + ``value``); it overrides a clamp there."""
+
+    at: float
+    component: str
+    value: float
+
+    def __post_init__(self) -> None:
+        split_component(self.component)
+        v = float(self.value)
+        if not math.isfinite(v):
+            raise ValueError(f"value: must be finite, got {self.value!r}")
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]:
+        return {dofs.component(dofs.beam.node_at(self.at), self.component)}
+
+    def displacements(self, dofs: DofMap) -> dict[int, float]:
+        return {dofs.component(dofs.beam.node_at(self.at), self.component): float(self.value)}
+
+
+Constraint = Clamp | Pin | Symmetry | Prescribed

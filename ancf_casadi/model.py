@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 from .assembly import Scatter, mass_matrix, point_matrix
-from .constraints import Clamp, Pin, Symmetry
+from .constraints import Clamp, Pin, Prescribed, Symmetry
 from .dofs import DofMap
 from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
@@ -70,7 +70,7 @@ class Model:
                              f"element {el.name!r} is {el.dim}D")
         dofs = self.dofs
         for c in self.constraints:
-            if not isinstance(c, (Clamp, Pin, Symmetry)):
+            if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed)):
                 raise ValueError(f"constraints: unknown constraint {c!r}")
             c.fixed_dofs(dofs)
         for load in self.loads:
@@ -91,6 +91,16 @@ class Model:
     @cached_property
     def q_ref(self) -> np.ndarray:
         return self.dofs.reference()
+
+    @cached_property
+    def u_fixed(self) -> np.ndarray:
+        """Displacements of the supported coordinates (zero but where prescribed)."""
+        u = np.zeros(self.dofs.n_dofs)
+        for c in self.constraints:
+            if isinstance(c, Prescribed):
+                for i, v in c.displacements(self.dofs).items():
+                    u[i] = v
+        return u
 
     @cached_property
     def fixed(self) -> np.ndarray:
@@ -132,7 +142,7 @@ class Model:
 
     def full(self, x) -> np.ndarray:
         """All nodal coordinates from the free displacements ``x``."""
-        q = self.q_ref.copy()
+        q = self.q_ref + self.u_fixed
         q[self.free] += np.asarray(x, dtype=float).ravel()
         return q
 
@@ -150,7 +160,7 @@ class Model:
         mat = ca.MX.sym("mat", 3)
         P = ca.DM.triplet(self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free),
                           self.dofs.n_dofs, self.n_free)
-        u = P @ x
+        u = ca.DM(self.u_fixed) + P @ x
         q = ca.DM(self.q_ref) + u
         # elastic part: the element kernel mapped over the mesh, scattered
         kernel = element_kernel(el, self.material.law)
