@@ -25,8 +25,9 @@ from .solvers.statics import Ipopt, Newton, solve_static
 __version__ = "0.1.0"
 
 __all__ = [
-    "ArcLength", "Beam", "Clamp", "LoadControl", "PathSolution", "Predictor", "Prescribed", "continue_path", "ClampPreset", "ELEMENTS", "Element", "Gravity", "Ipopt", "Law", "Material", "Model",
-    "ModelFunctions", "MomentFormulation", "Newton", "Pin", "PointForce", "PointMoment", "SolveError",
-    "StaticSolution", "Status", "Symmetry", "analytic", "element_kernel", "get_element", "isotropic",
-    "paper_shear_factor", "plane_strain", "plane_stress", "solve_static",
+    "ArcLength", "Beam", "Clamp", "ClampPreset", "ELEMENTS", "Element", "Gravity", "Ipopt", "Law", "LoadControl",
+    "Material", "Model", "ModelFunctions", "MomentFormulation", "Newton", "PathSolution", "Pin", "PointForce",
+    "PointMoment", "Predictor", "Prescribed", "SolveError", "StaticSolution", "Status", "Symmetry", "analytic",
+    "continue_path", "element_kernel", "get_element", "isotropic", "paper_shear_factor", "plane_strain",
+    "plane_stress", "solve_static",
 ]

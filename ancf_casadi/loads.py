@@ -9,8 +9,11 @@ Point moments, two formulations (``MomentFormulation``):
 * ``ROTATION`` (default, conservative): ``W = M . theta(q)`` with the rotation angle of the section
   measured by ``atan2`` of a gradient projected on the plane normal to the moment component
   (r_X in X–Y for M_z, r_Y in Y–Z for M_x, r_Z in Z–X for M_y), unwrapped along the beam from the root
-  (:mod:`ancf_casadi.rotation`), so it stays correct past a rotation of pi.  Its variation is the exact planar
-  rotation ``(e_z x r_X) . delta r_X / |r_X|^2``, so it fits an energy minimisation.
+  (:mod:`ancf_casadi.rotation`), so it stays correct past a rotation of pi.  Its variation is the exact
+  planar rotation ``(e_z x r_X) . delta r_X / |r_X|^2``, so it fits an energy minimisation.
+* ``SECTION`` (planar, conservative): the same with the rotation of the cross-section, the angle of r_Y
+  at the centreline point.  In a shear-deformable element a moment on r_X must reach the section through
+  shear of the loaded element; on the section it is the resultant of the end tractions of pure bending.
 * ``EQ22`` (the paper): the generalised force of Eq. 22,
   ``M_z S_X^T r_Y / (|r_X| |r_Y|)`` (+ the M_x, M_y terms in 3D); configuration dependent and
   not the gradient of a potential, so only residual-based solvers (Newton) accept it.
@@ -32,8 +35,9 @@ from .shapes import expand, shape_values
 
 
 class MomentFormulation(enum.Enum):
-    ROTATION = "rotation"
-    EQ22 = "eq22"
+    ROTATION = "rotation"  # work on the rotation of r_X (the centreline tangent), conservative
+    SECTION = "section"    # work on the rotation of r_Y (the cross-section), conservative, planar
+    EQ22 = "eq22"          # the paper's generalised force, not conservative
 
 
 def _vector(name: str, value, dim: int) -> np.ndarray:
@@ -122,7 +126,7 @@ class PointMoment:
                 object.__setattr__(self, "formulation", MomentFormulation(self.formulation))
             except ValueError:
                 raise ValueError(f"formulation: unknown moment formulation {self.formulation!r}; "
-                                 "known: rotation, eq22") from None
+                                 "known: rotation, section, eq22") from None
 
     def components(self, dim: int) -> np.ndarray:
         """(M_x, M_y, M_z)."""
@@ -136,10 +140,16 @@ class PointMoment:
     def validate(self, dofs: DofMap) -> None:
         dofs.beam.locate(self.at, "at")
         self.components(dofs.beam.dim)
+        el = dofs.beam.element
+        if self.formulation is not MomentFormulation.ROTATION and not el.has_section:
+            raise ValueError(f"formulation: {self.formulation.value!r} needs r_Y, which element {el.name!r} "
+                             "does not have; use 'rotation'")
+        if self.formulation is MomentFormulation.SECTION and dofs.beam.dim != 2:
+            raise ValueError("formulation: 'section' is planar; use 'rotation' or 'eq22' in 3D")
 
     @property
     def conservative(self) -> bool:
-        return self.formulation is MomentFormulation.ROTATION
+        return self.formulation is not MomentFormulation.EQ22
 
     def terms(self, dofs: DofMap, q: ca.MX) -> LoadTerms:
         beam = dofs.beam
@@ -154,6 +164,9 @@ class PointMoment:
         m = self.components(dim)
         # (moment component k, gradient g that turns, gradient t it turns towards): Eq. 21's structure
         triples = ((2, 0, 1),) if dim == 2 else ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        if self.formulation is MomentFormulation.SECTION:
+            # the section's angle: r_Y measured from e_y, i.e. the angle of r_Y minus pi/2
+            return LoadTerms(work=m[2] * (section_angle(dofs, q, self.at, axis=1) - math.pi / 2))
         if self.conservative:
             work = 0.0
             for k, g, t in triples:

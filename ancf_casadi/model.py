@@ -23,6 +23,7 @@ from .loads import Gravity, PointForce, PointMoment
 from .materials import Material
 from .mesh import Beam
 from .rotation import section_angle
+from .shapes import expand, shape_values
 
 
 @dataclass(frozen=True)
@@ -209,6 +210,13 @@ class Model:
     def rotation(self, q, x: float) -> float:
         """Angle (rad) of r_X in the X–Y plane at the centreline point X, unwrapped from the root."""
         return float(section_angle(self.dofs, np.asarray(q, dtype=float), x))
+
+    def material_point(self, q, x: float, y: float = 0.0, z: float = 0.0) -> np.ndarray:
+        """Position of the material point (X, Y, Z) for nodal coordinates ``q``."""
+        beam = self.beam
+        e, xi = beam.locate(x)
+        s = shape_values(beam.element, beam.geom, xi, y, z)[0]
+        return expand(s, beam.dim) @ np.asarray(q, dtype=float)[self.dofs.element_dofs()[e]]
 
     def point(self, q, x: float) -> tuple[np.ndarray, np.ndarray]:
         """(position, r_X) of the centreline point X = ``x`` for nodal coordinates ``q``."""

@@ -19,6 +19,8 @@ from pathlib import Path
 import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
+from ._io import write_csv
+
 ELEMENTS = ("omsh", "shen", "patsh", "ne")
 MESHES = (5, 10, 20, 50, 100)
 FAST_MESHES = (5, 10)
@@ -146,22 +148,14 @@ def references(case: Case) -> dict[str, float]:
     return out
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
-
-
 def save(res: TableResults, out_dir: Path, name: str) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = [out_dir / f"{name}.csv"]
-    _write_csv(paths[0], res.rows)
+    write_csv(paths[0], res.rows, COLUMNS)
     if res.full_clamp:
         paths.append(out_dir / f"{name}_full_clamp.csv")
-        _write_csv(paths[-1], res.full_clamp)
+        write_csv(paths[-1], res.full_clamp, COLUMNS)
     summary = {
         "case": asdict(res.case), "references": references(res.case), "kernel_build_s": res.kernel_build_s,
         "total_s": res.total_s, "max_abs_error": max((r["abs_error"] for r in res.rows), default=None),
