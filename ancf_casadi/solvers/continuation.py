@@ -54,6 +54,7 @@ class ArcLength:
     load_weight: float = 1.0
     tol: float = 1e-9
     max_iter: int = 12
+    max_correction: float = 1.0  # reject a corrector that moves further than this times the step
 
     def __post_init__(self) -> None:
         if not isinstance(self.predictor, Predictor):
@@ -73,7 +74,7 @@ class LoadControl:
 
     steps: int = 20
     corrector: Newton | Ipopt = Newton()
-    jump_factor: float = 20.0
+    jump_factor: float = 5.0
 
     def __post_init__(self) -> None:
         if isinstance(self.steps, bool) or not isinstance(self.steps, int) or self.steps < 1:
@@ -239,6 +240,17 @@ def _arc_length(model, opt: ArcLength, tools: _Tools, lam_end, x0, lam0, progres
                 break
             continue
         z_new, lam_new, iters = result
+        # a corrector that wanders further than the step itself, or a path that turns back on itself, has
+        # most likely jumped to another branch: retry with a shorter step
+        dist = math.sqrt(float((z_new - z - ds * pz) @ (z_new - z - ds * pz)) + w**2 * (lam_new - lam - ds * pl) ** 2)
+        sz, sl = z_new - z, lam_new - lam
+        turn = float(sz @ pz) + w**2 * sl * pl
+        if dist > opt.max_correction * ds or turn <= 0:
+            ds /= 2
+            if ds < opt.ds_min:
+                status, detail = Status.STEP_TOO_SMALL, f"arc length step below {opt.ds_min:g} at lam = {lam:g}"
+                break
+            continue
         passed_end = (lam_new - lam_end) * sign >= 0 and (lam - lam_end) * sign < 0
         if passed_end:
             # land exactly on lam_end: a fixed-load Newton from the interpolated point
@@ -251,7 +263,8 @@ def _arc_length(model, opt: ArcLength, tools: _Tools, lam_end, x0, lam0, progres
         tz_new, tl_new = _unit_tangent(tools, z_new, lam_new, w, np.append(pz, pl))
         point = PathPoint(lam_new, z_new * d, tools.min_eig(z_new, lam_new), iters)
         if tl_new * tl < 0 and tl != 0:
-            events.append(Event(EventKind.LIMIT_POINT, len(points) - 1, lam))
+            turning = max(lam, lam_new) if tl > 0 else min(lam, lam_new)
+            events.append(Event(EventKind.LIMIT_POINT, len(points) - 1, turning))
         elif (point.min_eig > 0) != points[-1].stable:
             events.append(Event(EventKind.BIFURCATION, len(points) - 1, lam))
         points.append(point)

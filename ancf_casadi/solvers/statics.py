@@ -155,7 +155,7 @@ class Newton:
     """
 
     tol: float = 1e-10
-    xtol: float = 1e-12
+    xtol: float = 1e-10
     max_iter: int = 50
     line_search: bool = False
     record_history: bool = False
@@ -217,10 +217,12 @@ class PreparedNewton:
 
 
 def solve_static(model, solver: Ipopt | Newton | None = None, lam: float = 1.0, x0=None, steps: int = 1,
-                 max_halvings: int = 10, raise_on_failure: bool = True, prepared=None) -> StaticSolution:
-    """Equilibrium of ``model`` at load factor ``lam``.
+                 max_halvings: int = 10, raise_on_failure: bool = True, prepared=None,
+                 lam0: float = 0.0) -> StaticSolution:
+    """Equilibrium of ``model`` at load factor ``lam``, starting from the equilibrium ``x0`` at ``lam0``
+    (default: the unloaded reference).
 
-    The load is applied in ``steps`` equal increments; an increment whose solve fails is halved (at most
+    The load is applied in ``steps`` equal increments from ``lam0``; an increment whose solve fails is halved (at most
     ``max_halvings`` times in a row), so large loads reach their full value.  Returns a
     :class:`StaticSolution`; raises :class:`SolveError` (carrying the partial solution) on failure unless
     ``raise_on_failure`` is false.  ``prepared`` reuses a solver prepared for this model.
@@ -235,7 +237,7 @@ def solve_static(model, solver: Ipopt | Newton | None = None, lam: float = 1.0, 
     build_s = time.perf_counter() - t0
     x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
     t0 = time.perf_counter()
-    lam_c, inc, halvings, iters = 0.0, lam / steps, 0, 0
+    lam_c, inc, halvings, iters = float(lam0), (lam - lam0) / steps, 0, 0
     accepted: list[float] = []
     history: list[np.ndarray] = []
     status, detail = Status.CONVERGED, ""
