@@ -92,8 +92,34 @@ def result_dict(sol: StaticSolution) -> dict:
     }
 
 
+def _path_result(path) -> tuple[dict, list[dict]]:
+    rows = path.table()
+    last = rows[-1]
+    m = path.model
+    q = m.full(path.points[-1].x)
+    tip_x = m.beam.length
+    pos, _ = m.point(q, tip_x)
+    result = {
+        "status": path.status.value,
+        "message": path.status.message + (f"; {path.detail}" if path.detail else ""),
+        "lambda": last["lambda"],
+        "tip": {"X": tip_x, "position": _pad3(pos), "displacement": [last["tip_ux"], last["tip_uy"], last["tip_uz"]],
+                "rotation": last["tip_rotation"]},
+        "points": len(rows),
+        "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
+        "method": path.method,
+        "build_s": path.build_s,
+        "solve_s": path.solve_s,
+        "element": m.beam.element.name,
+        "n_elements": m.beam.n_elements,
+        "nodes": [[*map(float, m.point(q, float(x))[0]), *([0.0] * (3 - m.beam.dim))] for x in m.beam.node_x],
+    }
+    return result, rows
+
+
 def cmd_solve(args) -> int:
-    from .scene import SceneError, load_scene
+    from .scene import PathAnalysis, SceneError, load_scene
+    from .solvers.continuation import continue_path
     from .solvers.statics import solve_static
 
     try:
@@ -101,6 +127,22 @@ def cmd_solve(args) -> int:
     except SceneError as exc:
         return _fail(str(exc))
     a = scene.analysis
+    if isinstance(a, PathAnalysis):
+        path = continue_path(scene.model, a.method, lam_end=a.lambda_end)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        result, rows = _path_result(path)
+        with (out / "path.csv").open("w") as fh:
+            fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
+            for r in rows:
+                fh.write(f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
+                         f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n")
+        (out / "result.json").write_text(json.dumps(result, indent=2))
+        print(out / "result.json")
+        if not path.status.ok:
+            sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
+            return 1
+        return 0
     try:
         sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps)
         code = 0

@@ -18,6 +18,7 @@ from .loads import Gravity, PointForce, PointMoment
 from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import Model
+from .solvers.continuation import ArcLength, LoadControl
 from .solvers.statics import Ipopt, Newton
 
 
@@ -41,9 +42,17 @@ class StaticAnalysis:
 
 
 @dataclass(frozen=True)
+class PathAnalysis:
+    """Trace the equilibrium path from the unloaded beam to ``lambda_end``."""
+
+    method: ArcLength | LoadControl
+    lambda_end: float = 1.0
+
+
+@dataclass(frozen=True)
 class Scene:
     model: Model
-    analysis: StaticAnalysis
+    analysis: StaticAnalysis | PathAnalysis
 
 
 def _reraise(where: str, exc: ValueError, keys: dict[str, str]) -> SceneError:
@@ -136,14 +145,16 @@ def _load(i: int, data: dict):
     raise SceneError(f"{where}.kind: unknown load {kind!r}; known: force, moment, gravity")
 
 
-def _analysis(data: dict) -> StaticAnalysis:
-    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter"}, {"kind"})
+def _analysis(data: dict) -> StaticAnalysis | PathAnalysis:
+    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method"}, {"kind"})
     try:
         kind = AnalysisKind(d["kind"])
     except ValueError:
         raise SceneError(f"analysis.kind: unknown analysis {d['kind']!r}; known: static, path, dynamic") from None
-    if kind is not AnalysisKind.STATIC:
-        raise SceneError(f"analysis.kind: {kind.value!r} analyses are not available in this version; use 'static'")
+    if kind is AnalysisKind.DYNAMIC:
+        raise SceneError("analysis.kind: 'dynamic' analyses are not available in this version; use 'static' or 'path'")
+    if kind is not AnalysisKind.PATH and "method" in d:
+        raise SceneError("analysis.method: only a 'path' analysis takes a method")
     steps = d.get("steps", 1)
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise SceneError(f"analysis.steps: must be a positive integer, got {steps!r}")
@@ -156,11 +167,23 @@ def _analysis(data: dict) -> StaticAnalysis:
     max_iter = d.get("max_iter", 200)
     if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
         raise SceneError(f"analysis.max_iter: must be a positive integer, got {max_iter!r}")
-    name = d.get("solver", "ipopt")
+    default_solver = "ipopt" if kind is AnalysisKind.STATIC else "newton"
+    name = d.get("solver", default_solver)
     solvers = {"ipopt": Ipopt(tol=tol, max_iter=max_iter), "newton": Newton(tol=tol, max_iter=max_iter)}
     if name not in solvers:
         raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
-    return StaticAnalysis(steps, float(lam), solvers[name])
+    if kind is AnalysisKind.STATIC:
+        return StaticAnalysis(steps, float(lam), solvers[name])
+    if "steps" not in d:
+        steps = 20
+    method = d.get("method", "arclength")
+    if method == "arclength":
+        if "solver" in d and name != "newton":
+            raise SceneError("analysis.solver: the arc-length corrector is Newton on the bordered system")
+        return PathAnalysis(ArcLength(ds=abs(lam) / steps, ds_max=max(abs(lam) / steps * 10, 0.5)), float(lam))
+    if method == "load":
+        return PathAnalysis(LoadControl(steps=steps, corrector=solvers[name]), float(lam))
+    raise SceneError(f"analysis.method: unknown method {method!r}; known: arclength, load")
 
 
 def scene_from_dict(data: dict) -> Scene:
@@ -171,7 +194,8 @@ def scene_from_dict(data: dict) -> Scene:
     constraints = [_constraint(i, c) for i, c in enumerate(_list(data.get("constraint", []), "constraint"))]
     loads = [_load(i, ld) for i, ld in enumerate(_list(data.get("load", []), "load"))]
     analysis = _analysis(data.get("analysis", {"kind": "static"}))
-    if isinstance(analysis.solver, Ipopt):
+    corrector = analysis.solver if isinstance(analysis, StaticAnalysis) else getattr(analysis.method, "corrector", None)
+    if isinstance(corrector, Ipopt):
         for i, ld in enumerate(loads):
             if isinstance(ld, PointMoment) and not ld.conservative:
                 raise SceneError(f"load[{i}].formulation: 'eq22' is not conservative; use solver = 'newton'")
