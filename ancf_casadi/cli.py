@@ -92,12 +92,12 @@ def result_dict(sol: StaticSolution) -> dict:
     }
 
 
-def _path_result(path) -> tuple[dict, list[dict]]:
-    rows = path.table()
-    last = rows[-1]
+def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     m = path.model
+    tip_x = m.beam.length if monitor is None else monitor
+    rows = path.table(tip_x)
+    last = rows[-1]
     q = m.full(path.points[-1].x)
-    tip_x = m.beam.length
     pos, _ = m.point(q, tip_x)
     result = {
         "status": path.status.value,
@@ -127,11 +127,15 @@ def cmd_solve(args) -> int:
     except SceneError as exc:
         return _fail(str(exc))
     a = scene.analysis
+    try:
+        x0 = scene.start()
+    except SolveError as exc:
+        return _fail(f"preload: the preliminary solve failed: {exc}", 1)
     if isinstance(a, PathAnalysis):
-        path = continue_path(scene.model, a.method, lam_end=a.lambda_end)
+        path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        result, rows = _path_result(path)
+        result, rows = _path_result(path, a.monitor)
         with (out / "path.csv").open("w") as fh:
             fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
             for r in rows:
@@ -144,7 +148,7 @@ def cmd_solve(args) -> int:
             return 1
         return 0
     try:
-        sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps)
+        sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps, x0=x0)
         code = 0
     except SolveError as exc:
         sol, code = exc.solution, 1

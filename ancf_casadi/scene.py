@@ -9,17 +9,19 @@ from __future__ import annotations
 import enum
 import math
 import tomllib
+
+import numpy as np
 from dataclasses import dataclass
 from pathlib import Path
 
-from .constraints import Clamp, Pin, Symmetry
+from .constraints import Clamp, Pin, Prescribed, Symmetry
 from .dofs import DofMap
 from .loads import Gravity, PointForce, PointMoment
 from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import Model
 from .solvers.continuation import ArcLength, LoadControl
-from .solvers.statics import Ipopt, Newton
+from .solvers.statics import Ipopt, Newton, solve_static
 
 
 class SceneError(ValueError):
@@ -47,12 +49,26 @@ class PathAnalysis:
 
     method: ArcLength | LoadControl
     lambda_end: float = 1.0
+    monitor: float | None = None  # X of the centreline point reported as "tip" (default: the free end)
 
 
 @dataclass(frozen=True)
 class Scene:
+    """A model and its analysis; ``preloads`` (if any) are applied first and removed again (IPOPT, which
+    finds minima), and the analysis starts from the state they leave behind, e.g. a buckled arch."""
+
     model: Model
     analysis: StaticAnalysis | PathAnalysis
+    preloads: tuple = ()
+
+    def start(self) -> np.ndarray | None:
+        """The initial unknowns: None (the reference) or the state left by the preloads."""
+        if not self.preloads:
+            return None
+        m = self.model
+        pre = Model(m.beam, m.material, m.constraints, self.preloads, m.threads)
+        loaded = solve_static(pre, Ipopt())
+        return solve_static(Model(m.beam, m.material, m.constraints, (), m.threads), Ipopt(), x0=loaded.x).x
 
 
 def _reraise(where: str, exc: ValueError, keys: dict[str, str]) -> SceneError:
@@ -103,9 +119,17 @@ def _material(data: dict) -> Material:
 
 def _constraint(i: int, data: dict):
     where = f"constraint[{i}]"
-    d = _table(data, where, {"kind", "at", "preset", "free"}, {"kind"})
+    d = _table(data, where, {"kind", "at", "preset", "free", "component", "value"}, {"kind"})
     kind = d["kind"]
     try:
+        if kind == "prescribed":
+            for key in ("at", "component", "value"):
+                if key not in d:
+                    raise SceneError(f"{where}.{key}: missing")
+            return Prescribed(d["at"], d["component"], d["value"])
+        extra = {"component", "value"} & set(d)
+        if extra:
+            raise SceneError(f"{where}.{sorted(extra)[0]}: only a prescribed constraint takes this key")
         if kind == "clamp":
             free = d.get("free", ())
             if not isinstance(free, (list, tuple)) or not all(isinstance(s, str) for s in free):
@@ -122,11 +146,11 @@ def _constraint(i: int, data: dict):
         if isinstance(exc, SceneError):
             raise
         raise _reraise(where, exc, {}) from None
-    raise SceneError(f"{where}.kind: unknown constraint {kind!r}; known: clamp, pin, symmetry")
+    raise SceneError(f"{where}.kind: unknown constraint {kind!r}; known: clamp, pin, symmetry, prescribed")
 
 
-def _load(i: int, data: dict):
-    where = f"load[{i}]"
+def _load(i: int, data: dict, table: str = "load"):
+    where = f"{table}[{i}]"
     d = _table(data, where, {"kind", "at", "value", "formulation"}, {"kind", "value"})
     kind = d["kind"]
     if kind in ("force", "moment") and "at" not in d:
@@ -146,15 +170,20 @@ def _load(i: int, data: dict):
 
 
 def _analysis(data: dict) -> StaticAnalysis | PathAnalysis:
-    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method"}, {"kind"})
+    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor"},
+               {"kind"})
     try:
         kind = AnalysisKind(d["kind"])
     except ValueError:
         raise SceneError(f"analysis.kind: unknown analysis {d['kind']!r}; known: static, path, dynamic") from None
     if kind is AnalysisKind.DYNAMIC:
         raise SceneError("analysis.kind: 'dynamic' analyses are not available in this version; use 'static' or 'path'")
-    if kind is not AnalysisKind.PATH and "method" in d:
-        raise SceneError("analysis.method: only a 'path' analysis takes a method")
+    for key in ("method", "monitor"):
+        if kind is not AnalysisKind.PATH and key in d:
+            raise SceneError(f"analysis.{key}: only a 'path' analysis takes this key")
+    monitor = d.get("monitor")
+    if monitor is not None and (isinstance(monitor, bool) or not isinstance(monitor, (int, float))):
+        raise SceneError(f"analysis.monitor: must be a number (X of a centreline point), got {monitor!r}")
     steps = d.get("steps", 1)
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
         raise SceneError(f"analysis.steps: must be a positive integer, got {steps!r}")
@@ -180,19 +209,21 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis:
     if method == "arclength":
         if "solver" in d and name != "newton":
             raise SceneError("analysis.solver: the arc-length corrector is Newton on the bordered system")
-        return PathAnalysis(ArcLength(ds=abs(lam) / steps, ds_max=max(abs(lam) / steps * 10, 0.5)), float(lam))
+        return PathAnalysis(ArcLength(ds=abs(lam) / steps, ds_max=max(abs(lam) / steps * 10, 0.5)), float(lam),
+                            monitor)
     if method == "load":
-        return PathAnalysis(LoadControl(steps=steps, corrector=solvers[name]), float(lam))
+        return PathAnalysis(LoadControl(steps=steps, corrector=solvers[name]), float(lam), monitor)
     raise SceneError(f"analysis.method: unknown method {method!r}; known: arclength, load")
 
 
 def scene_from_dict(data: dict) -> Scene:
     """Build and validate a scene from parsed TOML."""
-    _table(data, "scene", {"beam", "material", "constraint", "load", "analysis"}, {"beam", "material"})
+    _table(data, "scene", {"beam", "material", "constraint", "load", "preload", "analysis"}, {"beam", "material"})
     beam = _beam(data["beam"])
     material = _material(data["material"])
     constraints = [_constraint(i, c) for i, c in enumerate(_list(data.get("constraint", []), "constraint"))]
     loads = [_load(i, ld) for i, ld in enumerate(_list(data.get("load", []), "load"))]
+    preloads = [_load(i, ld, "preload") for i, ld in enumerate(_list(data.get("preload", []), "preload"))]
     analysis = _analysis(data.get("analysis", {"kind": "static"}))
     corrector = analysis.solver if isinstance(analysis, StaticAnalysis) else getattr(analysis.method, "corrector", None)
     if isinstance(corrector, Ipopt):
@@ -200,6 +231,11 @@ def scene_from_dict(data: dict) -> Scene:
             if isinstance(ld, PointMoment) and not ld.conservative:
                 raise SceneError(f"load[{i}].formulation: 'eq22' is not conservative; use solver = 'newton'")
     dofs = DofMap(beam)
+    if isinstance(analysis, PathAnalysis) and analysis.monitor is not None:
+        try:
+            beam.locate(analysis.monitor, "monitor")
+        except ValueError as exc:
+            raise _reraise("analysis", exc, {}) from None
     if material.law.dim != beam.dim:
         raise SceneError(f"material.law: {material.law.value!r} is for {material.law.dim}D elements; "
                          f"element {beam.element.name!r} is {beam.dim}D")
@@ -208,18 +244,19 @@ def scene_from_dict(data: dict) -> Scene:
             c.fixed_dofs(dofs)
         except ValueError as exc:
             raise _reraise(f"constraint[{i}]", exc, {}) from None
-    for i, ld in enumerate(loads):
-        try:
-            ld.validate(dofs)
-        except ValueError as exc:
-            raise _reraise(f"load[{i}]", exc, {}) from None
-        if isinstance(ld, Gravity) and material.density is None:
-            raise SceneError(f"material.density: load[{i}] (gravity) needs the density")
+    for table, items in (("load", loads), ("preload", preloads)):
+        for i, ld in enumerate(items):
+            try:
+                ld.validate(dofs)
+            except ValueError as exc:
+                raise _reraise(f"{table}[{i}]", exc, {}) from None
+            if isinstance(ld, Gravity) and material.density is None:
+                raise SceneError(f"material.density: {table}[{i}] (gravity) needs the density")
     try:
         model = Model(beam, material, constraints, loads)
     except ValueError as exc:
         raise SceneError(f"scene: {exc}") from None
-    return Scene(model, analysis)
+    return Scene(model, analysis, tuple(preloads))
 
 
 def _list(value, name: str) -> list:

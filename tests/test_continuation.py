@@ -142,3 +142,20 @@ def test_path_scene_from_the_command_line(tmp_path):
     assert float(end["tip_rotation"]) == pytest.approx(2 * math.pi, rel=1e-3)
     result = json.loads((tmp_path / "result.json").read_text())
     assert result["status"] == "converged"
+
+
+def test_snapthrough_scene_with_preload_and_monitor(tmp_path):
+    scene = Path(rollup.__file__).parent / "scenes" / "snapthrough_ne20.toml"
+    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    with (tmp_path / "path.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    lam = np.array([float(r["lambda"]) for r in rows])
+    uy = np.array([float(r["tip_uy"]) for r in rows])
+    assert uy[0] == pytest.approx(0.0138, abs=2e-4)            # the buckled arch left by the preload
+    k = int(np.argmax(lam[:20]))
+    assert lam[k:].min() < 0.95 * lam[k] and rows[k + 2]["stable"] == "false"
+    assert lam[-1] == pytest.approx(1.0) and uy[-1] < 0 and rows[-1]["stable"] == "true"
+    events = json.loads((tmp_path / "result.json").read_text())["events"]
+    assert events[0]["kind"] == "limit_point"
