@@ -9,10 +9,10 @@ from __future__ import annotations
 import enum
 import math
 import tomllib
-
-import numpy as np
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from .constraints import Clamp, Pin, Prescribed, Symmetry
 from .dofs import DofMap
