@@ -117,8 +117,55 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     return result, rows
 
 
+def _run_dynamic(scene, a, x0, out: Path) -> int:
+    """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
+    from .solvers.dynamics import simulate
+
+    m = scene.model
+    out.mkdir(parents=True, exist_ok=True)
+    fh = (out / "trajectory.csv").open("w")
+    fh.write("t,tip_x,tip_y,tip_z,kinetic,strain,potential,total\n")
+
+    def write(row):
+        q = m.q_ref.copy()
+        up, _, _ = m.prescribed_motion(row["t"])
+        q[m.fixed] += up
+        q[m.free] += row["x"]
+        tip = _pad3(m.point(q, m.beam.length)[0])
+        fh.write(f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
+                 f"{row['strain']:.10g},{row['potential']:.10g},{row['total']:.10g}\n")
+        fh.flush()
+
+    try:
+        tr = simulate(m, a.integrator, t_end=a.t_end, dt=a.dt, x0=x0, damping=a.damping, adaptive=a.adaptive,
+                      on_store=write, progress=None)
+    finally:
+        fh.close()
+    k = len(tr.t) - 1
+    q = tr.q(k)
+    pos, _ = m.point(q, m.beam.length)
+    ref, _ = m.point(m.q_ref, m.beam.length)
+    result = {
+        "status": tr.status.value,
+        "message": tr.status.message + (f"; {tr.detail}" if tr.detail else ""),
+        "t": float(tr.t[-1]),
+        "tip": {"X": m.beam.length, "position": _pad3(pos), "displacement": _pad3(pos - ref),
+                "rotation": m.rotation(q, m.beam.length)},
+        "integrator": tr.integrator, "steps": tr.steps, "newton_iterations": tr.newton_iterations,
+        "build_s": tr.build_s, "solve_s": tr.wall_s,
+        "element": m.beam.element.name, "n_elements": m.beam.n_elements,
+        "nodes": [_pad3(m.point(q, float(x))[0]) for x in m.beam.node_x],
+    }
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    print(out / "result.json")
+    if not tr.ok:
+        sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
+        return 1
+    return 0
+
+
 def cmd_solve(args) -> int:
-    from .scene import PathAnalysis, SceneError, load_scene
+    from .scene import DynamicAnalysis, PathAnalysis, SceneError, load_scene
     from .solvers.continuation import continue_path
     from .solvers.statics import solve_static
 
@@ -131,6 +178,8 @@ def cmd_solve(args) -> int:
         x0 = scene.start()
     except SolveError as exc:
         return _fail(f"preload: the preliminary solve failed: {exc}", 1)
+    if isinstance(a, DynamicAnalysis):
+        return _run_dynamic(scene, a, x0, Path(args.out))
     if isinstance(a, PathAnalysis):
         path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
         out = Path(args.out)

@@ -116,3 +116,56 @@ class Prescribed:
 
 
 Constraint = Clamp | Pin | Symmetry | Prescribed
+
+
+@dataclass(frozen=True)
+class SpinUpHistory:
+    """The spin-up angle of Simo & Vu-Quoc (1986): theta = (w/T) [t^2/2 + (T/2pi)^2 (cos(2 pi t/T) - 1)]
+    for t <= T, then w (t - T/2): the hub reaches the rate ``rate`` (rad/s) smoothly at ``ramp`` seconds."""
+
+    rate: float = 6.0
+    ramp: float = 15.0
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        """(theta, theta', theta'') at time t."""
+        w, T = self.rate, self.ramp
+        if t <= T:
+            c = (T / (2 * math.pi)) ** 2
+            theta = w / T * (t**2 / 2 + c * (math.cos(2 * math.pi * t / T) - 1))
+            omega = w / T * (t - T / (2 * math.pi) * math.sin(2 * math.pi * t / T))
+            alpha = w / T * (1 - math.cos(2 * math.pi * t / T))
+            return theta, omega, alpha
+        return w * (t - T / 2), w, 0.0
+
+
+@dataclass(frozen=True)
+class RotatingClamp:
+    """A planar clamp at X = ``at`` that turns about the node by the prescribed angle ``history(t)``
+    (a hub): the position stays, every gradient coordinate of the node is rotated rigidly."""
+
+    at: float
+    history: SpinUpHistory = SpinUpHistory()
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]:
+        if dofs.beam.dim != 2:
+            raise ValueError("constraints: a rotating clamp is planar")
+        return set(dofs.node_dofs(dofs.beam.node_at(self.at)))
+
+    def motion(self, dofs: DofMap, t: float) -> dict[int, tuple[float, float, float]]:
+        """Displacement, velocity and acceleration of each fixed coordinate at time t."""
+        node = dofs.beam.node_at(self.at)
+        theta, omega, alpha = self.history(t)
+        c, s = math.cos(theta), math.sin(theta)
+        out = {}
+        q_ref = dofs.reference()
+        for coord in dofs.beam.element.parsed:
+            i, j = dofs.index(node, coord.name, 0), dofs.index(node, coord.name, 1)
+            if coord.order == 0:
+                out[i] = out[j] = (0.0, 0.0, 0.0)
+                continue
+            gx, gy = q_ref[i], q_ref[j]
+            rx, ry = c * gx - s * gy, s * gx + c * gy      # R g
+            dx, dy = -ry, rx                                # dR/dtheta g
+            out[i] = (rx - gx, omega * dx, alpha * dx - omega**2 * rx)
+            out[j] = (ry - gy, omega * dy, alpha * dy - omega**2 * ry)
+        return out

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 
 from .assembly import Scatter, mass_matrix, point_matrix
-from .constraints import Clamp, Pin, Prescribed, Symmetry
+from .constraints import Clamp, Pin, Prescribed, RotatingClamp, Symmetry
 from .dofs import DofMap
 from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
@@ -35,6 +35,12 @@ class ModelFunctions:
     tangent: ca.Function     # -> K = dR/dx, sparse
     strain_energy: ca.Function  # -> U
     newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
+    # the same with the supported coordinates' displacements ``up`` (in ``Model.fixed`` order) as an input,
+    # for prescribed motions, each ``(x, up, lam, mat)``: -> (U, W) with W the loads' work at lam = 1;
+    # -> R; -> K.  Separate Functions, so that evaluating one does not pay for the others.
+    energy_up: ca.Function
+    residual_up: ca.Function
+    tangent_up: ca.Function
 
 
 @dataclass(frozen=True)
@@ -71,7 +77,7 @@ class Model:
                              f"element {el.name!r} is {el.dim}D")
         dofs = self.dofs
         for c in self.constraints:
-            if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed)):
+            if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed, RotatingClamp)):
                 raise ValueError(f"constraints: unknown constraint {c!r}")
             c.fixed_dofs(dofs)
         for load in self.loads:
@@ -102,6 +108,19 @@ class Model:
                 for i, v in c.displacements(self.dofs).items():
                     u[i] = v
         return u
+
+    def prescribed_motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(displacement, velocity, acceleration) of the supported coordinates at time t (``fixed`` order)."""
+        u, v, a = self.u_fixed.copy(), np.zeros(self.dofs.n_dofs), np.zeros(self.dofs.n_dofs)
+        for c in self.constraints:
+            if isinstance(c, RotatingClamp):
+                for i, (ui, vi, ai) in c.motion(self.dofs, t).items():
+                    u[i], v[i], a[i] = ui, vi, ai
+        return u[self.fixed], v[self.fixed], a[self.fixed]
+
+    @property
+    def moving_supports(self) -> bool:
+        return any(isinstance(c, RotatingClamp) for c in self.constraints)
 
     @cached_property
     def fixed(self) -> np.ndarray:
@@ -159,9 +178,12 @@ class Model:
         x = ca.MX.sym("x", self.n_free)
         lam = ca.MX.sym("lam")
         mat = ca.MX.sym("mat", 3)
+        up = ca.MX.sym("up", self.fixed.size)
         P = ca.DM.triplet(self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free),
                           self.dofs.n_dofs, self.n_free)
-        u = ca.DM(self.u_fixed) + P @ x
+        Pf = ca.DM.triplet(self.fixed.tolist(), list(range(self.fixed.size)), ca.DM.ones(self.fixed.size),
+                           self.dofs.n_dofs, self.fixed.size)
+        u = Pf @ up + P @ x
         q = ca.DM(self.q_ref) + u
         # elastic part: the element kernel mapped over the mesh, scattered
         kernel = element_kernel(el, self.material.law)
@@ -189,14 +211,25 @@ class Model:
         load_jac = ca.jacobian(load_grad, x)
         residual = grad - lam * load_grad
         tangent = hess - lam * load_jac
+        gen_in, gen_names = [x, up, lam, mat], ["x", "up", "lam", "mat"]
+        energy_up = ca.Function("energy_up", gen_in, [strain, work], gen_names, ["U", "W"])
+        residual_up = ca.Function("residual_up", gen_in, [residual], gen_names, ["R"])
+        tangent_up = ca.Function("tangent_up", gen_in, [tangent], gen_names, ["K"])
+        # the model's own supports: up fixed at the model's values
+        x, lam, mat = ca.MX.sym("x", self.n_free), ca.MX.sym("lam"), ca.MX.sym("mat", 3)
+        upv = ca.DM(self.u_fixed[self.fixed])
+        U, W = energy_up(x, upv, lam, mat)
+        R = residual_up(x, upv, lam, mat)
+        K = tangent_up(x, upv, lam, mat)
         inputs, names = [x, lam, mat], ["x", "lam", "mat"]
-        dx = -ca.solve(tangent, residual, "csparse")
+        dx = -ca.solve(K, R, "csparse")
         return ModelFunctions(
-            potential=ca.Function("potential", inputs, [strain - lam * work], names, ["Pi"]),
-            residual=ca.Function("residual", inputs, [residual], names, ["R"]),
-            tangent=ca.Function("tangent", inputs, [tangent], names, ["K"]),
-            strain_energy=ca.Function("strain_energy", inputs, [strain], names, ["U"]),
-            newton_step=ca.Function("newton_step", inputs, [residual, dx], names, ["R", "dx"]),
+            potential=ca.Function("potential", inputs, [U - lam * W], names, ["Pi"]),
+            residual=ca.Function("residual", inputs, [R], names, ["R"]),
+            tangent=ca.Function("tangent", inputs, [K], names, ["K"]),
+            strain_energy=ca.Function("strain_energy", inputs, [U], names, ["U"]),
+            newton_step=ca.Function("newton_step", inputs, [R, dx], names, ["R", "dx"]),
+            energy_up=energy_up, residual_up=residual_up, tangent_up=tangent_up,
         )
 
     @cached_property

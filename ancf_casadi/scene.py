@@ -21,6 +21,7 @@ from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import Model
 from .solvers.continuation import ArcLength, LoadControl
+from .solvers.dynamics import BDF2, HHT, RK4, Adaptive, GeneralizedAlpha, Newmark, Rayleigh
 from .solvers.statics import Ipopt, Newton, solve_static
 
 
@@ -53,12 +54,23 @@ class PathAnalysis:
 
 
 @dataclass(frozen=True)
+class DynamicAnalysis:
+    """Integrate from the reference at rest (or the preloaded state) over [0, t_end]."""
+
+    integrator: object
+    t_end: float
+    dt: float
+    adaptive: Adaptive | None = None
+    damping: Rayleigh | None = None
+
+
+@dataclass(frozen=True)
 class Scene:
     """A model and its analysis; ``preloads`` (if any) are applied first and removed again (IPOPT, which
     finds minima), and the analysis starts from the state they leave behind, e.g. a buckled arch."""
 
     model: Model
-    analysis: StaticAnalysis | PathAnalysis
+    analysis: StaticAnalysis | PathAnalysis | DynamicAnalysis
     preloads: tuple = ()
 
     def start(self) -> np.ndarray | None:
@@ -169,15 +181,60 @@ def _load(i: int, data: dict, table: str = "load"):
     raise SceneError(f"{where}.kind: unknown load {kind!r}; known: force, moment, gravity")
 
 
-def _analysis(data: dict) -> StaticAnalysis | PathAnalysis:
+DYNAMIC_KEYS = {"kind", "t_end", "dt", "integrator", "rho_inf", "alpha", "beta", "gamma", "adaptive_tol",
+                "rayleigh_mass", "rayleigh_stiffness"}
+
+
+def _number(d: dict, key: str, default=None, positive: bool = True) -> float:
+    v = d.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+        raise SceneError(f"analysis.{key}: must be a {'positive ' if positive else ''}finite number, got {v!r}")
+    return float(v)
+
+
+def _dynamic(d: dict) -> DynamicAnalysis:
+    _table(d, "analysis", DYNAMIC_KEYS, {"kind", "t_end", "dt"})
+    name = d.get("integrator", "generalized_alpha")
+    options = {"generalized_alpha": {"rho_inf"}, "hht": {"alpha"}, "newmark": {"beta", "gamma"}, "bdf2": set(),
+               "rk4": set()}
+    if name not in options:
+        raise SceneError(f"analysis.integrator: unknown integrator {name!r}; known: {', '.join(options)}")
+    for key in ("rho_inf", "alpha", "beta", "gamma"):
+        if key in d and key not in options[name]:
+            raise SceneError(f"analysis.{key}: not an option of integrator {name!r}")
+    try:
+        if name == "generalized_alpha":
+            integ = GeneralizedAlpha(_number(d, "rho_inf", 0.8, positive=False))
+        elif name == "hht":
+            integ = HHT(_number(d, "alpha", 0.1, positive=False))
+        elif name == "newmark":
+            integ = Newmark(_number(d, "beta", 0.25), _number(d, "gamma", 0.5))
+        else:
+            integ = BDF2() if name == "bdf2" else RK4()
+    except ValueError as exc:
+        if isinstance(exc, SceneError):
+            raise
+        raise _reraise("analysis", exc, {}) from None
+    adaptive = Adaptive(tol=_number(d, "adaptive_tol")) if "adaptive_tol" in d else None
+    damping = None
+    if "rayleigh_mass" in d or "rayleigh_stiffness" in d:
+        damping = Rayleigh(_number(d, "rayleigh_mass", 0.0, positive=False),
+                           _number(d, "rayleigh_stiffness", 0.0, positive=False))
+    return DynamicAnalysis(integ, _number(d, "t_end"), _number(d, "dt"), adaptive, damping)
+
+
+def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
+    if not isinstance(data, dict):
+        raise SceneError("analysis: must be a table")
+    try:
+        kind = AnalysisKind(data.get("kind"))
+    except ValueError:
+        known = "static, path, dynamic"
+        raise SceneError(f"analysis.kind: unknown analysis {data.get('kind')!r}; known: {known}") from None
+    if kind is AnalysisKind.DYNAMIC:
+        return _dynamic(data)
     d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor"},
                {"kind"})
-    try:
-        kind = AnalysisKind(d["kind"])
-    except ValueError:
-        raise SceneError(f"analysis.kind: unknown analysis {d['kind']!r}; known: static, path, dynamic") from None
-    if kind is AnalysisKind.DYNAMIC:
-        raise SceneError("analysis.kind: 'dynamic' analyses are not available in this version; use 'static' or 'path'")
     for key in ("method", "monitor"):
         if kind is not AnalysisKind.PATH and key in d:
             raise SceneError(f"analysis.{key}: only a 'path' analysis takes this key")
@@ -225,7 +282,10 @@ def scene_from_dict(data: dict) -> Scene:
     loads = [_load(i, ld) for i, ld in enumerate(_list(data.get("load", []), "load"))]
     preloads = [_load(i, ld, "preload") for i, ld in enumerate(_list(data.get("preload", []), "preload"))]
     analysis = _analysis(data.get("analysis", {"kind": "static"}))
-    corrector = analysis.solver if isinstance(analysis, StaticAnalysis) else getattr(analysis.method, "corrector", None)
+    if isinstance(analysis, DynamicAnalysis) and material.density is None:
+        raise SceneError("material.density: a dynamic analysis needs the density")
+    corrector = (analysis.solver if isinstance(analysis, StaticAnalysis)
+                 else getattr(getattr(analysis, "method", None), "corrector", None))
     if isinstance(corrector, Ipopt):
         for i, ld in enumerate(loads):
             if isinstance(ld, PointMoment) and not ld.conservative:

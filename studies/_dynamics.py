@@ -1,0 +1,114 @@
+"""Shared parts of the dynamic studies: the paper's beams, running several elements, saving and plotting."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+import ancf_casadi as ac
+from ancf_casadi.progress import Progress
+from ancf_casadi.solvers.dynamics import simulate
+
+from ._io import write_csv
+
+COLUMNS = ("element", "t", "tip_x", "tip_y", "kinetic", "strain", "potential", "total")
+PLANAR = ("omsh", "patsh", "ne", "ne_ans")
+
+
+def material(element: str, E: float, nu: float, density: float) -> ac.Material:
+    law = ac.Law.ISOTROPIC if ac.get_element(element).dim == 3 else ac.Law.PLANE_STRESS
+    return ac.Material(law, E, nu, density, ac.paper_shear_factor(nu))
+
+
+def model(element: str, n: int, length: float, height: float, width: float, mat_args: tuple, supports, loads,
+          ) -> ac.Model:
+    el = ac.get_element(element)
+    constraints = list(supports)
+    if el.dim == 3:
+        constraints.append(ac.Symmetry())
+        loads = [_to3d(ld) for ld in loads]
+    return ac.Model(ac.Beam(el, length, height, width, n), material(element, *mat_args), constraints, loads,
+                    threads=2 if el.dim == 3 else 1)
+
+
+def _to3d(load):
+    if isinstance(load, ac.Gravity):
+        return ac.Gravity((*load.value, 0.0))
+    if isinstance(load, ac.PointMoment):
+        return ac.PointMoment(load.at, (0.0, 0.0, float(load.value)), load.formulation)
+    if isinstance(load, ac.PointForce):
+        return ac.PointForce(load.at, (*load.value, 0.0))
+    return load
+
+
+def run_elements(build, elements, integrator, t_end: float, dt: float, progress, label: str,
+                 store_every: int = 1) -> dict:
+    out = {}
+    bar = Progress(len(elements), label, progress)
+    for el in elements:
+        tr = simulate(build(el), integrator, t_end=t_end, dt=dt, store_every=store_every)
+        out[el] = tr
+        bar.advance(el)
+    return out
+
+
+def rows_of(trajectories: dict) -> list[dict]:
+    rows = []
+    for el, tr in trajectories.items():
+        for r in tr.rows():
+            rows.append({"element": el, **r})
+    return rows
+
+
+def tip_difference(a, b) -> float:
+    """Largest distance between the tips of two trajectories at their common stored times."""
+    ta, tb = np.round(a.t, 9), np.round(b.t, 9)
+    common, ia, ib = np.intersect1d(ta, tb, return_indices=True)
+    pa, pb = a.point_history()[ia], b.point_history()[ib]
+    return float(np.max(np.linalg.norm(pa - pb, axis=1)))
+
+
+def summary_of(trajectories: dict) -> dict:
+    out = {}
+    for el, tr in trajectories.items():
+        e = tr.energies
+        peak = float(np.max(e["kinetic"])) or 1.0
+        out[el] = {"status": tr.status.value, "detail": tr.detail, "steps": tr.steps,
+                   "newton_iterations": tr.newton_iterations, "wall_s": tr.wall_s,
+                   "energy_gain_over_peak_kinetic": float((e["total"].max() - e["total"][0]) / peak),
+                   "energy_loss_over_peak_kinetic": float((e["total"][0] - e["total"][-1]) / peak)}
+    return out
+
+
+def save_trajectories(name: str, out_dir: Path, trajectories: dict, summary: dict, title: str,
+                      extra_plot=None) -> list[Path]:
+    out_dir = Path(out_dir)
+    paths = [write_csv(out_dir / f"{name}.csv", rows_of(trajectories), COLUMNS)]
+    paths.append(out_dir / f"{name}_summary.json")
+    paths[-1].write_text(json.dumps(summary, indent=2, default=float))
+    from ancf_casadi.plotting import pyplot
+
+    plt = pyplot()
+    ncols = 3 if extra_plot else 2
+    fig, axes = plt.subplots(1, ncols, figsize=(5.5 * ncols, 4.5))
+    for i, (el, tr) in enumerate(trajectories.items()):
+        pos = tr.point_history()
+        lbl = ac.get_element(el.split("@")[0]).label if "@" not in el else el
+        axes[0].plot(tr.t, pos[:, 0], color=f"C{i}", label=lbl)
+        axes[1].plot(tr.t, pos[:, 1], color=f"C{i}", label=lbl)
+    axes[0].set_ylabel("tip x (m)")
+    axes[1].set_ylabel("tip y (m)")
+    for ax in axes[:2]:
+        ax.set_xlabel("t (s)")
+        ax.legend(fontsize=7)
+    axes[0].set_title(f"{title}: tip horizontal position")
+    axes[1].set_title("tip vertical position")
+    if extra_plot:
+        extra_plot(axes[2])
+    fig.tight_layout()
+    paths.append(out_dir / f"{name}.png")
+    fig.savefig(paths[-1], dpi=130)
+    plt.close(fig)
+    return paths

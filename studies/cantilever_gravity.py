@@ -1,0 +1,56 @@
+"""Cantilever under gravity (paper Table 6, Figs. 12–13): tip x and y against time for every element.
+
+L = 1, h = w = 0.1 m, rho = 5000, E = 5e7, nu = 0.3; clamped (paper clamp), released from the straight
+position under gravity.  Generalized-alpha (rho_inf = 0.8), dt = 1e-3, 10 elements, 1 s.  Independent
+reference: NE with the trapezoidal rule (Newmark) at dt = 1e-4; mesh and step convergence of NE in the
+summary.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import ancf_casadi as ac
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, Newmark, simulate
+
+from . import _dynamics as dyn
+from ._cli import study_main
+
+NAME = "cantilever_gravity"
+TITLE = "Cantilever under gravity (Table 6, Figs. 12-13)"
+COLUMNS = dyn.COLUMNS
+ARGS = (5e7, 0.3, 5000.0)
+
+
+def build(element: str, n: int = 10) -> ac.Model:
+    return dyn.model(element, n, 1.0, 0.1, 0.1, ARGS, [ac.Clamp(0.0, "paper")], [ac.Gravity((0.0, -9.81))])
+
+
+def run(fast: bool = False, progress: bool | None = None) -> dict:
+    t_end = 0.1 if fast else 1.0
+    elements = ("omsh", "ne") if fast else (*dyn.PLANAR, "shen")
+    integ = GeneralizedAlpha(0.8)
+    trajs = dyn.run_elements(build, elements, integ, t_end, 1e-3, progress, "cantilever")
+    summary = {"elements": dyn.summary_of(trajs)}
+    ref = simulate(build("ne"), Newmark(), t_end=t_end, dt=1e-4, store_every=10)
+    summary["reference"] = "NE, 10 elements, Newmark trapezoidal, dt = 1e-4"
+    summary["ne_vs_reference_max_tip_m"] = dyn.tip_difference(trajs["ne"], ref)
+    if not fast:
+        steps = {}
+        for dt in (4e-3, 2e-3, 5e-4):
+            steps[str(dt)] = dyn.tip_difference(simulate(build("ne"), integ, t_end=t_end, dt=dt), ref)
+        steps["0.001"] = summary["ne_vs_reference_max_tip_m"]
+        summary["ne_step_convergence_max_tip_m"] = steps
+        fine = simulate(build("ne", 40), integ, t_end=t_end, dt=1e-3)
+        summary["ne_mesh_convergence_max_tip_m"] = {
+            str(n): dyn.tip_difference(simulate(build("ne", n), integ, t_end=t_end, dt=1e-3), fine)
+            for n in (5, 10, 20)}
+    return {"trajectories": trajs, "summary": summary}
+
+
+def save(results: dict, out_dir: Path) -> list[Path]:
+    return dyn.save_trajectories(NAME, out_dir, results["trajectories"], results["summary"], "cantilever")
+
+
+if __name__ == "__main__":
+    raise SystemExit(study_main(__import__(__name__)))

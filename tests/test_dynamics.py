@@ -1,0 +1,185 @@
+"""Implicit dynamics: orders, energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
+
+import csv
+import importlib
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import ancf_casadi as ac
+from ancf_casadi.solvers.dynamics import (
+    BDF2,
+    HHT,
+    RK4,
+    GeneralizedAlpha,
+    Newmark,
+    _System,
+    highest_frequency,
+    simulate,
+)
+from studies import cantilever_gravity, pendulum, spinup_prescribed
+
+
+@pytest.fixture(scope="module")
+def small_pendulum():
+    """Two cubic cables, pinned, under gravity: smooth large motion, omega_max ~ 3e3 rad/s."""
+    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
+    return ac.Model(beam, ac.plane_stress(2e8, 0.3, density=7800.0), [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))])
+
+
+@pytest.fixture(scope="module")
+def pendulum_reference(small_pendulum):
+    return simulate(small_pendulum, RK4(), t_end=0.2, dt=5e-5).point_history()[-1]
+
+
+@pytest.mark.parametrize("integ", [GeneralizedAlpha(0.8), HHT(0.1), Newmark(), BDF2(), RK4()],
+                         ids=lambda i: i.name)
+def test_measured_order_matches_the_declared_order(integ, small_pendulum, pendulum_reference):
+    hs = (4e-4, 2e-4) if isinstance(integ, RK4) else (1e-3, 5e-4, 2.5e-4)
+    errs = [np.linalg.norm(simulate(small_pendulum, integ, t_end=0.2, dt=h).point_history()[-1] - pendulum_reference)
+            for h in hs]
+    order = math.log2(errs[-2] / errs[-1])
+    assert order == pytest.approx(integ.order, abs=0.35 if integ.order == 2 else 0.6), errs
+
+
+def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
+    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 4)
+    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    v0 = np.zeros(m.n_free)
+    v0[m.free_index[m.dofs.index(m.beam.n_nodes - 1, "r", 1)]] = 0.05
+    tr = simulate(m, Newmark(), t_end=0.05, dt=1e-4, v0=v0)
+    e = tr.energies["total"]
+    assert tr.ok and np.max(np.abs(e - e[0])) < 1e-6 * e[0]
+
+
+def test_dissipation_of_the_highest_mode_follows_rho_inf():
+    """Start in the stiffest mode with h omega_max >> 1: generalized-alpha leaves it alone for rho_inf = 1
+    and damps its amplitude by about rho_inf per step below."""
+    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
+    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    K = np.array(ca.densify(m.functions.tangent(np.zeros(m.n_free), 0.0, m.mat)))
+    M = np.array(ca.densify(m.mass[m.free.tolist(), m.free.tolist()]))
+    Li = np.linalg.inv(np.linalg.cholesky(M))
+    w2, V = np.linalg.eigh(Li @ K @ Li.T)
+    mode = Li.T @ V[:, -1]
+    x0 = 1e-5 * mode / np.max(np.abs(mode))  # small (linear), but far above the Newton tolerance
+    h = 100.0 / math.sqrt(w2[-1])
+    ratios = {}
+    for rho in (1.0, 0.5, 0.0):
+        tr = simulate(m, GeneralizedAlpha(rho), t_end=10 * h, dt=h, x0=x0)
+        e = tr.energies["total"]
+        # relative to the peak: the scheme overshoots on its first step (a known trait of generalized-alpha)
+        ratios[rho] = e[-1] / e.max()
+    assert ratios[1.0] == pytest.approx(1.0, rel=1e-3)
+    assert ratios[0.5] < 1e-3
+    assert ratios[0.0] < 1e-10  # asymptotic annihilation
+
+
+def test_step_jacobian_matches_finite_differences(rng):
+    m = pendulum.build("ne", 2)
+    sys_ = _System(m, None)
+    n = m.n_free
+    x0 = 1e-3 * rng.normal(size=n)
+    v0, a0 = rng.normal(size=n), rng.normal(size=n)
+    f0 = np.asarray(sys_.force(x0, [], m.mat)).ravel()
+    x1 = x0 + 1e-3 * v0
+    args = (x0, v0, a0, f0, 1e-3, GeneralizedAlpha(0.8).coefficients(), [], [], [], m.mat)
+    res, dx, *_ = sys_.alpha_step(x1, *args)
+    res, dx = np.asarray(res).ravel(), np.asarray(dx).ravel()
+    d = 1e-8
+    J = np.column_stack([(np.asarray(sys_.alpha_step(x1 + d * e, *args)[0]).ravel()
+                          - np.asarray(sys_.alpha_step(x1 - d * e, *args)[0]).ravel()) / (2 * d) for e in np.eye(n)])
+    np.testing.assert_allclose(J @ dx, -res, rtol=1e-5, atol=1e-6 * np.abs(res).max())
+
+
+def test_two_integrators_agree_on_a_short_run():
+    m = cantilever_gravity.build("ne", 4)
+    a = simulate(m, GeneralizedAlpha(0.8), t_end=0.1, dt=2.5e-4).point_history()
+    b = simulate(m, BDF2(), t_end=0.1, dt=2.5e-4).point_history()
+    assert np.max(np.linalg.norm(a - b, axis=1)) < 2e-5
+
+
+def test_gravity_cantilever_against_a_finer_reference():
+    """NE, 10 elements, default integrator at dt = 1e-3 against the trapezoidal rule at dt = 1e-4 (first 0.2 s;
+    the full second runs in the study)."""
+    m = cantilever_gravity.build("ne", 10)
+    a = simulate(m, GeneralizedAlpha(0.8), t_end=0.2, dt=1e-3)
+    b = simulate(m, Newmark(), t_end=0.2, dt=1e-4, store_every=10)
+    from studies._dynamics import tip_difference
+
+    assert tip_difference(a, b) < 1e-4
+
+
+def test_default_integrator_on_the_undamped_pendulum_energy():
+    tr = simulate(pendulum.build("ne", 10), t_end=1.0, dt=1e-3)
+    e = tr.energies
+    peak = e["kinetic"].max()
+    assert tr.ok
+    assert (e["total"].max() - e["total"][0]) <= 5e-3 * peak
+    assert (e["total"][0] - e["total"][-1]) <= 5e-2 * peak
+
+
+def test_rk4_fails_beyond_its_stability_limit():
+    m = pendulum.build("ne", 4)
+    w = highest_frequency(m)
+    assert simulate(m, RK4(), t_end=0.01, dt=2.0 / w).ok
+    assert not simulate(m, RK4(), t_end=0.01, dt=4.0 / w).ok
+
+
+def test_spinup_prescribed_bounded_with_stiffening_diverging_without():
+    m = spinup_prescribed.build("cable5", 4)
+    tr = simulate(m, GeneralizedAlpha(0.8), t_end=12.0, dt=2e-2)
+    assert tr.ok
+    defl = spinup_prescribed.hub_frame_deflection(tr)
+    assert 0.4 < np.max(np.abs(defl)) < 0.7   # Simo & Vu-Quoc: about 0.55 m near t = 6 s
+    _, lin = spinup_prescribed.linear_without_stiffening(12.0, dt=2e-3)
+    assert not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 100
+
+
+@pytest.mark.parametrize("name", ["cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"])
+def test_dynamic_studies_fast(name, tmp_path):
+    module = importlib.import_module(f"studies.{name}")
+    paths = module.save(module.run(fast=True, progress=False), tmp_path)
+    assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
+    with (tmp_path / f"{name}.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == list(module.COLUMNS) and len(rows) > 2
+
+
+def test_dynamic_scene_writes_the_trajectory(tmp_path):
+    scene = tmp_path / "pend.toml"
+    text = (Path(pendulum.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
+    scene.write_text(text.replace("t_end = 1.0", "t_end = 0.05").replace("elements = 10", "elements = 4"))
+    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    with (tmp_path / "o" / "trajectory.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0]) == ["t", "tip_x", "tip_y", "tip_z", "kinetic", "strain", "potential", "total"]
+    assert len(rows) == 51 and float(rows[-1]["t"]) == pytest.approx(0.05)
+    assert float(rows[-1]["tip_y"]) < 0  # it falls
+    assert json.loads((tmp_path / "o" / "result.json").read_text())["status"] == "converged"
+
+
+@pytest.mark.parametrize(("old", "new", "key"), [
+    ('integrator = "generalized_alpha"', 'integrator = "euler"', "analysis.integrator"),
+    ("rho_inf = 0.8", "rho_inf = 1.5", "analysis.rho_inf"),
+    ("dt = 1.0e-3", "dt = -1.0", "analysis.dt"),
+    ("density = 7750.0", "", "material.density"),
+])
+def test_dynamic_scene_errors_name_the_key(old, new, key):
+    import tomllib
+
+    from ancf_casadi.scene import SceneError, scene_from_dict
+
+    text = (Path(pendulum.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
+    assert old in text
+    with pytest.raises(SceneError) as err:
+        scene_from_dict(tomllib.loads(text.replace(old, new)))
+    assert str(err.value).startswith(key + ":"), str(err.value)
