@@ -85,3 +85,50 @@ def euler_bernoulli(field: PointField, law: Law, mat) -> ca.SX:
     norm2 = ca.dot(r_x, r_x)
     kappa = (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) / (norm2 * ca.sqrt(norm2))
     return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa**2
+
+
+@dataclass(frozen=True)
+class EnhancedMode:
+    """One enhanced strain mode: ``component`` += alpha * (section coordinate ``along``) * N(xi), with
+    N = 1 - xi or xi (``node`` 0 or 1).  The modes are odd in the section coordinate, so they integrate to
+    zero over the element (the patch test holds)."""
+
+    component: str
+    along: str  # "Y" or "Z"
+    node: int
+
+
+def enhanced_strain(*modes: EnhancedMode):
+    """An element energy with enhanced assumed strains condensed at element level (EAS).
+
+    Per Gauss point the strain is ``eps(q) + G alpha``; the energy is quadratic in the internal parameters
+    alpha, ``U = U0 + alpha . b + alpha . A alpha / 2``, so their condensation is exact and explicit:
+    ``U(q) = U0 - b . A^-1 b / 2``.  Green strains and alpha are frame-indifferent, so the element keeps
+    rigid-motion invariance; the derivatives follow by AD.
+    """
+
+    def energy(element, law: Law, u, geom, mat, points, weights) -> ca.SX:
+        names = COMPONENTS[element.dim]
+        D = elasticity_matrix(law, mat)
+        length, height, width = geom[0], geom[1], geom[2]
+        n = len(modes)
+        A = ca.SX.zeros(n, n)
+        b = ca.SX.zeros(n, 1)
+        U0 = 0
+        for (xi, eta, zeta), wt in zip(points, weights, strict=True):
+            y, z = eta * height, zeta * width
+            field = PointField(element, u, xi, y, z, geom)
+            eps = voigt_strain(field.displacement_gradient())
+            G = ca.SX.zeros(len(names), n)
+            for j, m in enumerate(modes):
+                s = y if m.along == "Y" else z
+                G[names.index(m.component), j] = s * ((1 - xi) if m.node == 0 else xi)
+            De = D @ eps
+            U0 += wt * 0.5 * ca.dot(eps, De)
+            b += wt * (G.T @ De)
+            A += wt * (G.T @ D @ G)
+        vol = length * height * width
+        return vol * (U0 - 0.5 * ca.dot(b, ca.solve(A, b)))
+
+    energy.modes = modes  # type: ignore[attr-defined]
+    return energy

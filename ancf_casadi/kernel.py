@@ -46,10 +46,13 @@ def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None
     mat = ca.SX.sym("mat", 3)
     pts, wts = tensor_rule(quadrature or element.quadrature)
     length, height, width = geom[0], geom[1], geom[2]
-    energy = 0
-    for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
-        energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat)
-    energy *= length * height * width
+    if element.element_energy is not None:
+        energy = element.element_energy(element, law, q, geom, mat, pts, wts)
+    else:
+        energy = 0
+        for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
+            energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat)
+        energy *= length * height * width
     return ca.Function(f"U_{element.name}_{law.value}", [q, geom, mat], [energy],
                        ["u", "geom", "mat"], ["U"])
 

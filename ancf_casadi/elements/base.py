@@ -31,6 +31,8 @@ class Element:
         description: what the element is for.
         density: its strain energy density ``(field, law, mat) -> psi``; ``None`` is the continuum
             St. Venant–Kirchhoff density of the paper (:mod:`ancf_casadi.energies`).
+        element_energy: an element-level energy ``(element, law, u, geom, mat, points, weights) -> U``
+            that replaces the quadrature of ``density`` (enhanced strains condensed per element).
     """
 
     name: str
@@ -42,6 +44,7 @@ class Element:
     label: str = ""
     description: str = ""
     density: Callable | None = field(default=None, repr=False, compare=False)
+    element_energy: Callable | None = field(default=None, repr=False, compare=False)
     nodes: int = 2
 
     def __post_init__(self) -> None:
