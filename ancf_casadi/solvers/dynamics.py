@@ -251,6 +251,7 @@ class _System:
         U, W = f.energy_up(x, up, 1.0, mat)
         self.energy = ca.Function("energy", [x, up, mat], [U, W])
         self.d = model.x_scale
+        self._chol = None
 
     def damping_force(self, v) -> np.ndarray:
         if self.C is None:
@@ -262,7 +263,10 @@ class _System:
         rhs = -(np.asarray(self.force(x, up, self.model.mat)).ravel() + self.damping_force(v))
         if ap.size:
             rhs -= np.asarray(self.M_fp @ ca.DM(ap)).ravel()
-        return np.asarray(ca.solve(self.M_ff, ca.DM(rhs), "csparse")).ravel()
+        if self._chol is None:  # the mass matrix is constant: factorise it once
+            self._chol = np.linalg.cholesky(np.array(ca.densify(self.M_ff)))
+        y = np.linalg.solve(self._chol, rhs)
+        return np.linalg.solve(self._chol.T, y)
 
     def energies(self, t, x, v) -> tuple[float, float, float]:
         m = self.model
