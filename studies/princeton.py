@@ -15,8 +15,6 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 

@@ -14,7 +14,9 @@ from .omsh3d import OMSH3D
 from .patsh import PATSH
 from .shen import SHEN
 
-ELEMENTS: dict[str, Element] = {e.name: e for e in (OMSH, PATSH, NE, SHEN, NE_ANS, CABLE, CABLE5, NE3D, OMSH3D, NE3D_EAS)}
+ELEMENTS: dict[str, Element] = {
+    e.name: e for e in (OMSH, PATSH, NE, SHEN, NE_ANS, CABLE, CABLE5, NE3D, OMSH3D, NE3D_EAS)
+}
 
 
 def get_element(name: str | Element) -> Element:
@@ -27,4 +29,7 @@ def get_element(name: str | Element) -> Element:
         raise ValueError(f"element: unknown element {name!r}; known: {', '.join(ELEMENTS)}") from None
 
 
-__all__ = ["CABLE", "CABLE5", "ELEMENTS", "Element", "get_element", "NE", "NE3D", "NE3D_EAS", "NE_ANS", "OMSH", "OMSH3D", "PATSH", "SHEN"]
+__all__ = [
+    "CABLE", "CABLE5", "ELEMENTS", "Element", "get_element", "NE", "NE3D", "NE3D_EAS", "NE_ANS", "OMSH", "OMSH3D",
+    "PATSH", "SHEN",
+]
