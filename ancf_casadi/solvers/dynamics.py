@@ -252,6 +252,7 @@ class _System:
         self.energy = ca.Function("energy", [x, up, mat], [U, W])
         self.d = model.x_scale
         self._chol = None
+        self.branches = _MomentBranches(model)
 
     def damping_force(self, v) -> np.ndarray:
         if self.C is None:
@@ -276,7 +277,47 @@ class _System:
         vfull[m.fixed] = vp
         kinetic = 0.5 * float(ca.bilin(self.M_full, ca.DM(vfull), ca.DM(vfull)))
         U, W = self.energy(x, up, m.mat)
-        return kinetic, float(U), -float(W)
+        q = m.q_ref.copy()
+        q[m.fixed] += up
+        q[m.free] += x
+        return kinetic, float(U), -(float(W) + self.branches.work_correction(q))
+
+
+class _MomentBranches:
+    """Keeps the work of the moments continuous in time.  A moment's angle is unwrapped along the beam
+    from the principal angle of its root gradient; when the root itself turns through the branch cut
+    (a pinned beam spinning round), that angle jumps by 2 pi.  The forces are unaffected (the gradient of
+    atan2 is continuous); the energy bookkeeping adds 2 pi M per turn counted between stored states."""
+
+    def __init__(self, model):
+        from ..loads import PointMoment
+        from ..rotation import gradient_operators
+
+        self.items = []
+        dim = model.beam.dim
+        triples = ((2, 0, 1),) if dim == 2 else ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        for load in model.loads:
+            if isinstance(load, PointMoment) and load.conservative:
+                comps = load.components(dim)
+                for k, g, t in triples:
+                    if comps[k] != 0.0:
+                        axis = 1 if load.formulation.value == "section" else g
+                        idx, B = gradient_operators(model.dofs, load.at, axis)[0]
+                        first, second = (0, 1) if load.formulation.value == "section" else (g, t)
+                        self.items.append([comps[k], idx, B, first, second, None, 0])
+
+    def work_correction(self, q) -> float:
+        total = 0.0
+        for item in self.items:
+            m, idx, B, first, second, last, turns = item
+            vec = B @ q[idx]
+            angle = math.atan2(vec[second], vec[first])
+            if last is not None:
+                jump = angle - last
+                turns -= round(jump / (2 * math.pi))
+            item[5], item[6] = angle, turns
+            total += m * 2 * math.pi * turns
+        return total
 
 
 def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt: float = 1e-3,
