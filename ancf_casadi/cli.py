@@ -19,6 +19,8 @@ from .elements import ELEMENTS
 from .solution import SolveError, StaticSolution
 
 STUDY_GROUP = "ancf_casadi.studies"
+# the paper's own examples, in its order: ``ancf-casadi study paper``
+PAPER_STUDIES = ("table2", "table3", "table5", "cantilever_gravity", "pendulum", "spinup")
 
 
 def _studies() -> dict[str, str]:
@@ -49,10 +51,11 @@ def cmd_study(args) -> int:
             mod = importlib.import_module(target)
             print(f"{name:<14} {mod.TITLE}")
         return 0
-    names = sorted(studies) if args.name == "all" else [args.name]
+    groups = {"all": sorted(studies), "paper": [s for s in PAPER_STUDIES if s in studies]}
+    names = groups.get(args.name, [args.name])
     for name in names:
         if name not in studies:
-            return _fail(f"study: unknown study {name!r}; known: all, {', '.join(sorted(studies))}")
+            return _fail(f"study: unknown study {name!r}; known: all, paper, {', '.join(sorted(studies))}")
     for name in names:
         module = importlib.import_module(studies[name])
         results = module.run(fast=args.fast)
@@ -219,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("elements", help="list every element")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_elements)
-    p = sub.add_parser("study", help="run a study (tables and figures); NAME = all runs every study")
+    p = sub.add_parser("study", help="run a study (tables and figures); NAME = paper (the paper's examples) or all")
     p.add_argument("name", nargs="?")
     p.add_argument("--list", action="store_true")
     p.add_argument("--out", default="ancf-out")
