@@ -183,3 +183,15 @@ def test_dynamic_scene_errors_name_the_key(old, new, key):
     with pytest.raises(SceneError) as err:
         scene_from_dict(tomllib.loads(text.replace(old, new)))
     assert str(err.value).startswith(key + ":"), str(err.value)
+
+
+@pytest.mark.slow
+def test_gravity_cantilever_full_second_against_the_reference():
+    """Done-when of the dynamics work: NE, 10 elements, dt = 1e-3, 1 s, within 1e-4 m of the trapezoidal
+    rule at dt = 1e-4."""
+    from studies._dynamics import tip_difference
+
+    m = cantilever_gravity.build("ne", 10)
+    a = simulate(m, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3)
+    b = simulate(m, Newmark(), t_end=1.0, dt=1e-4, store_every=10)
+    assert tip_difference(a, b) < 1e-4
