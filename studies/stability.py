@@ -66,7 +66,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
             for label, integ in integrators:
                 h0 = 0.02 if not isinstance(integ, RK4) else 4.0 / w
                 found = None
-                for k in range(14):
+                for k in range(10):
                     dt = h0 / 2**k
                     tr, drift, err, reason = _trial(build, element, integ, t_end, dt, ref)
                     rows.append({"problem": pname, "element": element, "integrator": label, "dt": dt,

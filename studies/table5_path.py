@@ -2,7 +2,7 @@
 
 The thick cantilever (L = 1, h = 0.5, w = 0.1, E = 2e11, nu = 0.3) under a dead tip force rising to 1e8 N
 (load factor lambda), the paper's settings (``static_tables``).  Along the path: tip displacements, the
-tip rotation (20 degrees at full load), the change of the root section's height (the paper clamp lets it
+tip rotation (16 degrees at full load), the change of the root section's height (the paper clamp lets it
 contract laterally, the full clamp does not) and stability.  ``shen`` runs twice in 3D: with mirror
 symmetry (the in-plane path of the table) and without, by load control with Newton (it stays in the
 plane, and the lowest eigenvalue of the tangent turns negative: lateral–torsional buckling) and with
