@@ -21,7 +21,7 @@ from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import Model
 from .solvers.continuation import ArcLength, LoadControl
-from .solvers.dynamics import BDF2, HHT, RK4, Adaptive, GeneralizedAlpha, Newmark, Rayleigh
+from .solvers.dynamics import BDF2, HHT, RK4, Adaptive, GeneralizedAlpha, Newmark, RadauIIA, Rayleigh
 from .solvers.statics import Ipopt, Newton, solve_static
 
 
@@ -196,7 +196,7 @@ def _dynamic(d: dict) -> DynamicAnalysis:
     _table(d, "analysis", DYNAMIC_KEYS, {"kind", "t_end", "dt"})
     name = d.get("integrator", "generalized_alpha")
     options = {"generalized_alpha": {"rho_inf"}, "hht": {"alpha"}, "newmark": {"beta", "gamma"}, "bdf2": set(),
-               "rk4": set()}
+               "radau_iia": set(), "rk4": set()}
     if name not in options:
         raise SceneError(f"analysis.integrator: unknown integrator {name!r}; known: {', '.join(options)}")
     for key in ("rho_inf", "alpha", "beta", "gamma"):
@@ -210,7 +210,7 @@ def _dynamic(d: dict) -> DynamicAnalysis:
         elif name == "newmark":
             integ = Newmark(_number(d, "beta", 0.25), _number(d, "gamma", 0.5))
         else:
-            integ = BDF2() if name == "bdf2" else RK4()
+            integ = {"bdf2": BDF2, "radau_iia": RadauIIA, "rk4": RK4}[name]()
     except ValueError as exc:
         if isinstance(exc, SceneError):
             raise

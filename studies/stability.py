@@ -19,7 +19,16 @@ from pathlib import Path
 import numpy as np
 
 from ancf_casadi.progress import Progress
-from ancf_casadi.solvers.dynamics import BDF2, HHT, RK4, GeneralizedAlpha, Newmark, highest_frequency, simulate
+from ancf_casadi.solvers.dynamics import (
+    BDF2,
+    HHT,
+    RK4,
+    GeneralizedAlpha,
+    Newmark,
+    RadauIIA,
+    highest_frequency,
+    simulate,
+)
 
 from . import pendulum, spinup
 from ._cli import study_main
@@ -29,7 +38,8 @@ NAME = "stability"
 TITLE = "Where integrators fail: largest stable step against omega_max (pendulum, spin-up)"
 COLUMNS = ("problem", "element", "integrator", "dt", "h_omega_max", "status", "reason", "energy_drift", "tip_error")
 INTEGRATORS = (("generalized_alpha(0.8)", GeneralizedAlpha(0.8)), ("generalized_alpha(1.0)", GeneralizedAlpha(1.0)),
-               ("hht(0.1)", HHT(0.1)), ("newmark", Newmark()), ("bdf2", BDF2()), ("rk4", RK4()))
+               ("hht(0.1)", HHT(0.1)), ("newmark", Newmark()), ("bdf2", BDF2()), ("radau_iia", RadauIIA()),
+               ("rk4", RK4()))
 PROBLEMS = {"pendulum": (pendulum.build, 0.5), "spinup": (spinup.build, 0.1)}
 
 

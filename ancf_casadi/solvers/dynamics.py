@@ -113,6 +113,21 @@ class BDF2:
 
 
 @dataclass(frozen=True)
+class RadauIIA:
+    """Three-stage Radau IIA (order 5, L-stable, stiffly accurate) on the first-order form; the stage
+    accelerations are the Newton unknowns (3 n), with the exact sparse Jacobian from AD."""
+
+    name = "radau_iia"
+    order = 5
+    dissipative = True
+    s6 = 6**0.5
+    c = ((4 - s6) / 10, (4 + s6) / 10, 1.0)
+    a = (((88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225),
+         ((296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225),
+         ((16 - s6) / 36, (16 + s6) / 36, 1 / 9))
+
+
+@dataclass(frozen=True)
 class RK4:
     """Classical explicit Runge–Kutta (order 4) on the first-order form, with M^-1 factorised once;
     stable only for h * omega_max below about 2.8."""
@@ -123,8 +138,9 @@ class RK4:
 
 
 AlphaFamily = GeneralizedAlpha | HHT | Newmark
-Integrator = AlphaFamily | BDF2 | RK4
-INTEGRATORS = {"generalized_alpha": GeneralizedAlpha, "hht": HHT, "newmark": Newmark, "bdf2": BDF2, "rk4": RK4}
+Integrator = AlphaFamily | BDF2 | RadauIIA | RK4
+INTEGRATORS = {"generalized_alpha": GeneralizedAlpha, "hht": HHT, "newmark": Newmark, "bdf2": BDF2,
+               "radau_iia": RadauIIA, "rk4": RK4}
 
 
 @dataclass(frozen=True)
@@ -246,6 +262,34 @@ class _System:
             jacb += c[0] / h * C
         dxb = -ca.solve(jacb, resb, "csparse")
         self.bdf_step = ca.Function("bdf_step", [x1, x0, xm, v0, vm, h, c, up1, ap1, mat], [resb, dxb, ab, vb, R1])
+        # Radau IIA: unknowns the three stage accelerations; X_i = x0 + h c_i v0 + h^2 (A^2)_ik A_k
+        A_st = [ca.MX.sym(f"A{i}", n) for i in range(3)]
+        up_st = [ca.MX.sym(f"up{i}", npf) for i in range(3)]
+        ap_st = [ca.MX.sym(f"ap{i}", npf) for i in range(3)]
+        ra = np.array(RadauIIA.a)
+        aa = ra @ ra
+        res_r, blocks = [], []
+        for i in range(3):
+            Xi = x0 + h * RadauIIA.c[i] * v0 + h**2 * sum(aa[i, k] * A_st[k] for k in range(3))
+            Vi = v0 + h * sum(ra[i, k] * A_st[k] for k in range(3))
+            ri = Mff @ A_st[i] + f.residual_up(Xi, up_st[i], 1.0, mat)
+            if npf:
+                ri += Mfp @ ap_st[i]
+            if C is not None:
+                ri += C @ Vi
+            res_r.append(ri)
+            Ki = f.tangent_up(Xi, up_st[i], 1.0, mat)
+            row = []
+            for k in range(3):
+                blk = h**2 * aa[i, k] * Ki + (Mff if i == k else 0)
+                if C is not None:
+                    blk = blk + h * ra[i, k] * C
+                row.append(blk)
+            blocks.append(row)
+        res_r = ca.vertcat(*res_r)
+        dA = -ca.solve(ca.blockcat(blocks), res_r, "csparse")
+        self.radau_step = ca.Function("radau_step", [ca.vertcat(*A_st), x0, v0, h, ca.vertcat(*up_st),
+                                                     ca.vertcat(*ap_st), mat], [res_r, dA])
         x, up = ca.MX.sym("x", n), ca.MX.sym("up", npf)
         self.force = ca.Function("force", [x, up, mat], [f.residual_up(x, up, 1.0, mat)])
         U, W = f.energy_up(x, up, 1.0, mat)
@@ -379,6 +423,19 @@ def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt
                 break
             x1, v1 = result
             a1, f1 = None, None
+        elif isinstance(integrator, RadauIIA):
+            result = _radau_step(sys_, model, t, x, v, a, h, newton_tol, max_iter)
+            if result is None:
+                if adaptive is not None and h > adaptive.dt_min:
+                    h /= 2
+                    rejected += 1
+                    continue
+                status, detail = Status.DIVERGED, f"Newton failed at t = {t1:g} (h = {h:g})"
+                break
+            x1, v1, a1, it = result
+            iters_total += it
+            f1 = np.asarray(sys_.force(x1, up1, mat)).ravel()
+            h_next = h
         else:
             x1 = x + h * v + 0.5 * h**2 * a  # predictor
             converged, it = False, 0
@@ -406,9 +463,9 @@ def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt
                     continue
                 status, detail = Status.DIVERGED, f"Newton failed at t = {t1:g} (h = {h:g})"
                 break
-            # velocity and acceleration of the converged x1 (the Function's belong to x1 before the last
-            # increment); the force f1 is kept from the last call: its error is that of the Newton tolerance
-            f1 = np.asarray(f1).ravel()
+            # velocity, acceleration and force of the converged x1 (the Function's belong to x1 before the
+            # last increment)
+            f1 = np.asarray(sys_.force(x1, up1, mat)).ravel()
             if isinstance(integrator, BDF2):
                 v1 = (coef[0] * x1 + coef[1] * x + coef[2] * xm) / h
                 a1 = (coef[0] * v1 + coef[1] * v + coef[2] * vm) / h
@@ -455,6 +512,30 @@ def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt
                       steps, iters_total, time.perf_counter() - t_wall, build_s, rejected)
 
 
+def _radau_step(sys_: _System, model, t, x, v, a, h, tol, max_iter):
+    """One Radau IIA step: Newton on the stage accelerations; returns (x1, v1, a1, iterations) or None."""
+    n = x.size
+    stages = [model.prescribed_motion(t + c * h) for c in RadauIIA.c]
+    up = np.concatenate([s[0] for s in stages])
+    ap = np.concatenate([s[2] for s in stages])
+    A = np.tile(a, 3)
+    d = np.tile(sys_.d, 3)
+    for it in range(1, max_iter + 1):
+        _, dA = sys_.radau_step(A, x, v, h, up, ap, model.mat)
+        dA = np.asarray(dA).ravel()
+        if not np.all(np.isfinite(dA)):
+            return None
+        A = A + dA
+        if float(np.max(np.abs(h**2 * dA / d), initial=0.0)) < tol:
+            ra = np.array(RadauIIA.a)
+            Ak = A.reshape(3, n)
+            aa = ra @ ra
+            x1 = x + h * v + h**2 * (aa[2] @ Ak)
+            v1 = v + h * (ra[2] @ Ak)
+            return x1, v1, Ak[2].copy(), it
+    return None
+
+
 def _rk4_step(sys_: _System, model, t, x, v, h):
     def rhs(tt, xx, vv):
         up, _, ap = model.prescribed_motion(tt)
@@ -481,5 +562,5 @@ def highest_frequency(model) -> float:
     return float(math.sqrt(max(w2.max(), 0.0)))
 
 
-__all__ = ["Adaptive", "BDF2", "GeneralizedAlpha", "HHT", "INTEGRATORS", "Newmark", "RK4", "Rayleigh", "Trajectory",
-           "highest_frequency", "simulate"]
+__all__ = ["Adaptive", "BDF2", "GeneralizedAlpha", "HHT", "INTEGRATORS", "Newmark", "RK4", "RadauIIA", "Rayleigh",
+           "Trajectory", "highest_frequency", "simulate"]
