@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +10,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 from ancf_casadi.solvers.dynamics import simulate
 
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 COLUMNS = ("element", "t", "tip_x", "tip_y", "kinetic", "strain", "potential", "total")
 PLANAR = ("omsh", "patsh", "ne", "ne_ans")
@@ -85,9 +84,7 @@ def summary_of(trajectories: dict) -> dict:
 def save_trajectories(name: str, out_dir: Path, trajectories: dict, summary: dict, title: str,
                       extra_plot=None) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{name}.csv", rows_of(trajectories), COLUMNS)]
-    paths.append(out_dir / f"{name}_summary.json")
-    paths[-1].write_text(json.dumps(summary, indent=2, default=float))
+    paths = write_tables(out_dir, name, rows_of(trajectories), COLUMNS, summary)
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -107,8 +104,16 @@ def save_trajectories(name: str, out_dir: Path, trajectories: dict, summary: dic
     axes[1].set_title("tip vertical position")
     if extra_plot:
         extra_plot(axes[2])
-    fig.tight_layout()
-    paths.append(out_dir / f"{name}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{name}.png"))
     return paths
+
+
+def convergence(build, integrator, t_end: float, step_reference, dts=(2e-3, 1e-3, 5e-4), meshes=(5, 10, 20),
+                fine_mesh: int = 40) -> dict:
+    """NE's step convergence (max tip distance from ``step_reference``) and mesh convergence (from
+    ``fine_mesh`` elements), both with ``integrator``."""
+    steps = {str(dt): tip_difference(simulate(build("ne"), integrator, t_end=t_end, dt=dt), step_reference)
+             for dt in dts}
+    fine = simulate(build("ne", fine_mesh), integrator, t_end=t_end, dt=1e-3)
+    mesh = {str(n): tip_difference(simulate(build("ne", n), integrator, t_end=t_end, dt=1e-3), fine) for n in meshes}
+    return {"ne_step_convergence_max_tip_m": steps, "ne_mesh_convergence_max_tip_m": mesh}

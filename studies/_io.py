@@ -15,3 +15,26 @@ def write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = No
         for r in rows:
             w.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in r.items()})
     return path
+
+
+def write_tables(out_dir: Path, name: str, rows: list[dict], columns: tuple[str, ...], summary: dict | None = None,
+                 ) -> list[Path]:
+    """``name.csv`` (and ``name_summary.json`` when there is a summary) in ``out_dir``."""
+    import json
+
+    paths = [write_csv(Path(out_dir) / f"{name}.csv", rows, columns)]
+    if summary is not None:
+        paths.append(Path(out_dir) / f"{name}_summary.json")
+        paths[-1].write_text(json.dumps(summary, indent=2, default=float))
+    return paths
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write (PNG, 130 dpi) and close a matplotlib figure."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

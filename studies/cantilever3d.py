@@ -17,7 +17,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "cantilever3d"
 TITLE = "Slender and thick cantilevers in 3D, loads in and out of the plane, against Shen"
@@ -60,7 +60,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -78,10 +78,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     ax.set_ylim(0.6, 1.1)
     ax.set_title("spatial cantilevers (10 elements): deflection relative to Shen")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

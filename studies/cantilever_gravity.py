@@ -41,15 +41,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     summary["ne_radau_iia_dt_1e-3_vs_reference_max_tip_m"] = dyn.tip_difference(radau, ref)
     summary["wall_s_generalized_alpha_vs_radau_iia"] = [trajs["ne"].wall_s, radau.wall_s]
     if not fast:
-        steps = {}
-        for dt in (4e-3, 2e-3, 5e-4):
-            steps[str(dt)] = dyn.tip_difference(simulate(build("ne"), integ, t_end=t_end, dt=dt), ref)
-        steps["0.001"] = summary["ne_vs_reference_max_tip_m"]
-        summary["ne_step_convergence_max_tip_m"] = steps
-        fine = simulate(build("ne", 40), integ, t_end=t_end, dt=1e-3)
-        summary["ne_mesh_convergence_max_tip_m"] = {
-            str(n): dyn.tip_difference(simulate(build("ne", n), integ, t_end=t_end, dt=1e-3), fine)
-            for n in (5, 10, 20)}
+        summary.update(dyn.convergence(build, integ, t_end, ref, dts=(4e-3, 2e-3, 1e-3, 5e-4)))
     return {"trajectories": trajs, "summary": summary}
 
 

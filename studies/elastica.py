@@ -19,7 +19,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "elastica"
 TITLE = "Elastica: slender cantilever under a dead tip load, P L^2/EI up to 10, against the exact elastica"
@@ -67,7 +67,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -112,10 +112,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     ax.set_ylabel("worst relative tip error on the path")
     ax.set_title("work-precision (labels: elements)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

@@ -18,7 +18,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "ne3d_locking"
 TITLE = "Poisson locking of the spatial elements in 3D bending, and its removal (NE-3D-EAS)"
@@ -62,7 +62,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -83,10 +83,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     axes[0].legend(fontsize=7)
     axes[1].set_xlabel("number of nodal coordinates (cost)")
     axes[1].set_title("error against model size")
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

@@ -19,7 +19,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "princeton"
 TITLE = "Princeton beam (Dowell & Traybar): tip load rotated from the stiff to the weak axis"
@@ -62,7 +62,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -89,10 +89,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
         ax.legend(fontsize=6)
     axes[1].set_ylim(0, None)
     fig.suptitle("Princeton beam: tip displacements against the load angle (10 elements)")
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

@@ -14,13 +14,12 @@ Methods: ``arclength`` (tangent predictor), ``arclength_secant``, ``load_newton`
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import ancf_casadi as ac
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "snapthrough"
 TITLE = "Snap-through of a buckled clamped-clamped beam: arc length through the limit point, load control failing"
@@ -67,9 +66,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
-    paths.append(out_dir / f"{NAME}_summary.json")
-    paths[-1].write_text(json.dumps(results["summary"], indent=2))
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -98,10 +95,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
              if isinstance(v, dict)]
     ax.text(0.02, 0.02, "\n".join(notes), transform=ax.transAxes, fontsize=7, va="bottom")
     ax.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

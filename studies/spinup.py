@@ -35,14 +35,8 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     summary = {"elements": dyn.summary_of(trajs)}
     if not fast:
         ref = simulate(build("ne"), integ, t_end=t_end, dt=1.25e-4, store_every=8)
-        summary["ne_step_convergence_max_tip_m"] = {
-            str(dt): dyn.tip_difference(simulate(build("ne"), integ, t_end=t_end, dt=dt), ref)
-            for dt in (2e-3, 1e-3, 5e-4, 2.5e-4)}
+        summary.update(dyn.convergence(build, integ, t_end, ref, dts=(2e-3, 1e-3, 5e-4, 2.5e-4)))
         summary["step_reference"] = "NE, 10 elements, generalized-alpha, dt = 1.25e-4"
-        fine = simulate(build("ne", 40), integ, t_end=t_end, dt=1e-3)
-        summary["ne_mesh_convergence_max_tip_m"] = {
-            str(n): dyn.tip_difference(simulate(build("ne", n), integ, t_end=t_end, dt=1e-3), fine)
-            for n in (5, 10, 20)}
     return {"trajectories": trajs, "summary": summary}
 
 

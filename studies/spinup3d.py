@@ -9,7 +9,6 @@ nu = 0.3 they differ by what 3D elasticity adds (the width may contract).  Colum
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from ancf_casadi.progress import Progress
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "spinup3d"
 TITLE = "Spin-up beam with a spherical joint in 3D against the planar result"
@@ -62,9 +61,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
-    paths.append(out_dir / f"{NAME}_summary.json")
-    paths[-1].write_text(json.dumps(results["summary"], indent=2))
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -84,10 +81,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     axes[1].set_xlabel("t (s)")
     axes[1].set_ylabel("|tip 3D - tip planar| (m)")
     axes[1].legend(fontsize=7)
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

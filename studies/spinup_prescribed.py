@@ -12,7 +12,6 @@ Columns ``element,t,tip_x,tip_y,kinetic,strain,potential,total,tip_deflection`` 
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -23,7 +22,7 @@ from ancf_casadi.progress import Progress
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "spinup_prescribed"
 TITLE = "Spin-up with a prescribed hub angle (Simo & Vu-Quoc 1986): geometric stiffening"
@@ -116,9 +115,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
-    paths.append(out_dir / f"{NAME}_summary.json")
-    paths[-1].write_text(json.dumps(results["summary"], indent=2))
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -141,10 +138,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     axes[1].set_xlabel("t (s)")
     axes[1].legend(fontsize=8)
     axes[1].set_title("prescribed hub angular velocity")
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

@@ -32,7 +32,7 @@ from ancf_casadi.solvers.dynamics import (
 
 from . import pendulum, spinup
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 
 NAME = "stability"
 TITLE = "Where integrators fail: largest stable step against omega_max (pendulum, spin-up)"
@@ -98,7 +98,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     paths.append(out_dir / f"{NAME}_summary.json")
     paths[-1].write_text(json.dumps({"largest_stable_dt": results["best"], "omega_max": results["omega_max"]},
                                     indent=2))
@@ -129,10 +129,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     ax.set_ylabel("E(t) - E(0) (J)")
     ax.set_title("pendulum, NE, dt = 1e-3: energy error of each scheme")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 

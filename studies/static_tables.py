@@ -19,7 +19,7 @@ from pathlib import Path
 import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
-from ._io import write_csv
+from ._io import save_figure, write_csv
 
 ELEMENTS = ("omsh", "shen", "patsh", "ne")
 MESHES = (5, 10, 20, 50, 100)
@@ -198,10 +198,7 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
     ax_err.set_ylabel("|ours - paper| (m)")
     ax_err.set_title("agreement with the printed values")
     ax_err.legend(fontsize=8)
-    fig.tight_layout()
-    paths = [out_dir / f"{name}.png"]
-    fig.savefig(paths[0], dpi=130)
-    plt.close(fig)
+    paths = [save_figure(fig, out_dir / f"{name}.png")]
     if res.histories:
         fig, ax = plt.subplots(figsize=(6.4, 4.5))
         for i, (n, hist) in enumerate(sorted(res.histories.items())):
@@ -214,8 +211,5 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
         ax.set_ylabel("NE tip vertical displacement (m)")
         ax.set_title(f"NE iteration history ({case.table}; paper Fig. {7 if case.force else 9})")
         ax.legend(fontsize=7, ncol=2)
-        fig.tight_layout()
-        paths.append(out_dir / f"{name}_iterations.png")
-        fig.savefig(paths[-1], dpi=130)
-        plt.close(fig)
+        paths.append(save_figure(fig, out_dir / f"{name}_iterations.png"))
     return paths

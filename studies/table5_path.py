@@ -12,7 +12,6 @@ IPOPT (which follows the buckled, twisted branch).  Columns
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,7 @@ import ancf_casadi as ac
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
-from ._io import write_csv
+from ._io import save_figure, write_tables
 from .static_tables import CASES, build_model
 
 NAME = "table5_path"
@@ -66,9 +65,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = [write_csv(out_dir / f"{NAME}.csv", results["rows"], COLUMNS)]
-    paths.append(out_dir / f"{NAME}_summary.json")
-    paths[-1].write_text(json.dumps(results["summary"], indent=2))
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
@@ -96,10 +93,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     for ax in axes:
         ax.set_xlabel("load factor (x 1e8 N)")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    paths.append(out_dir / f"{NAME}.png")
-    fig.savefig(paths[-1], dpi=130)
-    plt.close(fig)
+    paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
 
