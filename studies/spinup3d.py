@@ -35,16 +35,17 @@ def model(element: str, n: int, nu: float) -> ac.Model:
 
 
 def run(fast: bool = False, progress: bool | None = None) -> dict:
-    t_end, n = (0.02, 4) if fast else (0.2, 10)
+    # the root bends violently (see ``spinup``): dt = 1e-3 loses the Newton solve in the first step for nu = 0
+    t_end, n, dt = (0.02, 4, 5e-4) if fast else (0.1, 10, 5e-4)
     cases = (("ne3d", 0.0),) if fast else (("ne3d", 0.0), ("ne3d", 0.3), ("ne3d_eas", 0.3))
     rows, summary = [], {}
     bar = Progress(len(cases), "spin-up 3D", progress)
     planar = {}
     for element, nu in cases:
         if nu not in planar:
-            planar[nu] = simulate(model("ne", n, nu), GeneralizedAlpha(0.8), t_end=t_end, dt=1e-3)
+            planar[nu] = simulate(model("ne", n, nu), GeneralizedAlpha(0.8), t_end=t_end, dt=dt)
         ref = planar[nu].point_history()
-        tr = simulate(model(element, n, nu), GeneralizedAlpha(0.8), t_end=t_end, dt=1e-3)
+        tr = simulate(model(element, n, nu), GeneralizedAlpha(0.8), t_end=t_end, dt=dt)
         pos = tr.point_history()
         k = min(len(pos), len(ref))
         diff = np.linalg.norm(pos[:k, :2] - ref[:k], axis=1)
