@@ -26,6 +26,7 @@ from ancf_casadi.solvers.dynamics import (
     GeneralizedAlpha,
     Newmark,
     RadauIIA,
+    _System,
     highest_frequency,
     simulate,
 )
@@ -43,9 +44,8 @@ INTEGRATORS = (("generalized_alpha(0.8)", GeneralizedAlpha(0.8)), ("generalized_
 PROBLEMS = {"pendulum": (pendulum.build, 0.5), "spinup": (spinup.build, 0.1)}
 
 
-def _trial(build, element, integ, t_end, dt, ref_tip):
-    model = build(element)
-    tr = simulate(model, integ, t_end=t_end, dt=dt)
+def _trial(model, system, integ, t_end, dt, ref_tip):
+    tr = simulate(model, integ, t_end=t_end, dt=dt, system=system)
     e = tr.energies
     peak = max(float(np.max(e["kinetic"])), 1e-12)
     drift = float(np.max(np.abs(e["total"] - e["total"][0])) / peak)
@@ -70,6 +70,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     for pname, (build, t_end) in problems.items():
         for element in elements:
             model = build(element)
+            system = _System(model, None)  # the step Functions, built once for every trial below
             w = highest_frequency(model)
             omegas[f"{pname}/{element}"] = w
             ref = simulate(model, GeneralizedAlpha(0.8), t_end=t_end, dt=2.5e-4).point_history()[-1]
@@ -78,7 +79,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                 found = None
                 for k in range(10):
                     dt = h0 / 2**k
-                    tr, drift, err, reason = _trial(build, element, integ, t_end, dt, ref)
+                    tr, drift, err, reason = _trial(model, system, integ, t_end, dt, ref)
                     rows.append({"problem": pname, "element": element, "integrator": label, "dt": dt,
                                  "h_omega_max": dt * w, "status": tr.status.value, "reason": reason or "ok",
                                  "energy_drift": drift, "tip_error": err})
