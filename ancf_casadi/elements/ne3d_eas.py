@@ -7,17 +7,14 @@ level in closed form (the energy is quadratic in them).  No extra nodal coordina
 invariant, and the thick-beam behaviour of NE-3D otherwise unchanged.
 """
 
-from ..energies import EnhancedMode, enhanced_strain
-from .base import Element
-from .ne3d import NE3D, _shape
+from dataclasses import replace
 
-NE3D_EAS = Element(
+from ..energies import EnhancedMode, enhanced_strain
+from .ne3d import NE3D
+
+NE3D_EAS = replace(
+    NE3D,
     name="ne3d_eas",
-    dim=3,
-    coordinates=NE3D.coordinates,
-    shape=_shape,
-    quadrature=NE3D.quadrature,
-    paper_clamp_free=NE3D.paper_clamp_free,
     label="NE-3D-EAS",
     description="spatial NE with 4 condensed enhanced strains (anticlastic eps_z(Y), eps_y(Z)): no Poisson locking",
     element_energy=enhanced_strain(EnhancedMode("eps_z", "Y", 0), EnhancedMode("eps_z", "Y", 1),

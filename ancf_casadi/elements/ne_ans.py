@@ -10,17 +10,14 @@ for pure bending.  Poisson's coupling through the height (eps_y linear in Y at e
 element keeps NE's behaviour in thick beams (Tables 2, 3, 5).
 """
 
-from ..energies import AssumedStrain, assumed_strain
-from .base import Element
-from .ne import NE, _shape
+from dataclasses import replace
 
-NE_ANS = Element(
+from ..energies import AssumedStrain, assumed_strain
+from .ne import NE
+
+NE_ANS = replace(
+    NE,
     name="ne_ans",
-    dim=2,
-    coordinates=NE.coordinates,
-    shape=_shape,
-    quadrature=NE.quadrature,
-    paper_clamp_free=NE.paper_clamp_free,
     label="NE-ANS",
     description="NE with an assumed eps_y sampled at the nodes: far less thickness locking when sections rotate",
     density=assumed_strain(AssumedStrain("eps_y", (0.0, 1.0))),
