@@ -14,3 +14,12 @@ def rng():
 
 
 ALL_ELEMENTS = list(ac.ELEMENTS.values())
+
+
+def run_cli(*args, timeout: float = 300):
+    """Run ``ancf-casadi ARGS`` in a fresh interpreter; returns the CompletedProcess (text output)."""
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "ancf_casadi.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)

@@ -4,12 +4,11 @@ import csv
 import importlib
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import ancf_casadi as ac
 from studies import elastica, rollup, snapthrough
@@ -129,8 +128,7 @@ def test_path_studies_fast(name, tmp_path):
 
 def test_path_scene_from_the_command_line(tmp_path):
     scene = Path(rollup.__file__).parent / "scenes" / "rollup_cable5.toml"
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    res = run_cli("solve", scene, "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     with (tmp_path / "path.csv").open() as fh:
         rows = list(csv.DictReader(fh))
@@ -146,8 +144,7 @@ def test_path_scene_from_the_command_line(tmp_path):
 
 def test_snapthrough_scene_with_preload_and_monitor(tmp_path):
     scene = Path(rollup.__file__).parent / "scenes" / "snapthrough_ne20.toml"
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    res = run_cli("solve", scene, "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     with (tmp_path / "path.csv").open() as fh:
         rows = list(csv.DictReader(fh))

@@ -4,13 +4,12 @@ import csv
 import importlib
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import ancf_casadi as ac
 from ancf_casadi.solvers.dynamics import (
@@ -157,8 +156,7 @@ def test_dynamic_scene_writes_the_trajectory(tmp_path):
     scene = tmp_path / "pend.toml"
     text = (Path(pendulum.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
     scene.write_text(text.replace("t_end = 1.0", "t_end = 0.05").replace("elements = 10", "elements = 4"))
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=300)
+    res = run_cli("solve", scene, "--out", tmp_path / "o")
     assert res.returncode == 0, res.stderr
     with (tmp_path / "o" / "trajectory.csv").open() as fh:
         rows = list(csv.DictReader(fh))

@@ -3,10 +3,9 @@ the command line a one-line message naming the key, a non-zero exit and nothing 
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
+from conftest import run_cli
 
 import ancf_casadi as ac
 from ancf_casadi import kernel, shapes
@@ -124,11 +123,6 @@ BAD = [
 ]
 
 
-def _run_cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "ancf_casadi.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=120)
-
-
 @pytest.mark.parametrize(("old", "new", "key"), BAD, ids=[b[2] + ":" + b[1][:12] for b in BAD])
 def test_scene_errors_name_the_key(old, new, key):
     import tomllib
@@ -146,7 +140,7 @@ def test_cli_bad_scene_one_line_nonzero_nothing_written(tmp_path):
     scene = tmp_path / "bad.toml"
     scene.write_text(SCENE.replace("nu = 0.3", "nu = 0.5"))
     out = tmp_path / "out"
-    res = _run_cli("solve", str(scene), "--out", str(out))
+    res = run_cli("solve", scene, "--out", out)
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "material.nu" in lines[0] and "Traceback" not in res.stderr
@@ -156,7 +150,7 @@ def test_cli_bad_scene_one_line_nonzero_nothing_written(tmp_path):
 def test_cli_solves_a_scene(tmp_path):
     scene = tmp_path / "ok.toml"
     scene.write_text(SCENE)
-    res = _run_cli("solve", str(scene), "--out", str(tmp_path / "out"))
+    res = run_cli("solve", scene, "--out", tmp_path / "out")
     assert res.returncode == 0, res.stderr
     result = json.loads((tmp_path / "out" / "result.json").read_text())
     assert result["status"] == "converged"
@@ -169,7 +163,7 @@ def test_cli_solves_a_scene(tmp_path):
 def test_cli_reports_a_solver_failure(tmp_path):
     scene = tmp_path / "hard.toml"
     scene.write_text(SCENE.replace('kind = "static"', 'kind = "static"\nsolver = "newton"\ntol = 1e-30\nmax_iter = 1'))
-    res = _run_cli("solve", str(scene), "--out", str(tmp_path / "out"))
+    res = run_cli("solve", scene, "--out", tmp_path / "out")
     assert res.returncode == 1
     assert "did not converge" in res.stderr
     result = json.loads((tmp_path / "out" / "result.json").read_text())
@@ -177,7 +171,7 @@ def test_cli_reports_a_solver_failure(tmp_path):
 
 
 def test_cli_elements_json():
-    res = _run_cli("elements", "--json")
+    res = run_cli("elements", "--json")
     assert res.returncode == 0
     rows = json.loads(res.stdout)
     names = {r["name"]: r for r in rows}

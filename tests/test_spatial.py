@@ -3,11 +3,10 @@
 import csv
 import importlib
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import run_cli
 
 import ancf_casadi as ac
 from studies import ne3d_locking
@@ -104,8 +103,7 @@ kind = "static"
 def test_every_spatial_element_runs_from_a_scene(element, tmp_path):
     scene = tmp_path / "s.toml"
     scene.write_text(SCENE3D.format(element=element))
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(scene), "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=300)
+    res = run_cli("solve", scene, "--out", tmp_path / "o")
     assert res.returncode == 0, res.stderr
     tip = json.loads((tmp_path / "o" / "result.json").read_text())["tip"]["displacement"]
     assert -0.03 < tip[2] < -0.01 and tip[1] < 0  # bends out of the plane, and sags under gravity

@@ -3,11 +3,10 @@
 import csv
 import importlib
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import run_cli
 
 import ancf_casadi as ac
 from studies import static_tables
@@ -63,20 +62,17 @@ def test_elastica_against_published_values():
 
 
 def test_cli_study_writes_csv_and_png(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "study", "table5", "--fast", "--out",
-                          str(tmp_path)], capture_output=True, text=True, timeout=300)
+    res = run_cli("study", "table5", "--fast", "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "table5.csv").exists() and (tmp_path / "table5.png").exists()
-    listing = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "study", "--list"], capture_output=True,
-                             text=True, timeout=60)
+    listing = run_cli("study", "--list")
     assert {"table2", "table3", "table5"} <= {ln.split()[0] for ln in listing.stdout.splitlines()}
 
 
 @pytest.mark.parametrize(("scene", "paper"), [("table2_ne10.toml", -0.01993731), ("table5_shen10.toml", -0.19189735)])
 def test_shipped_scenes_reproduce_the_paper(scene, paper, tmp_path):
     path = Path(static_tables.__file__).parent / "scenes" / scene
-    res = subprocess.run([sys.executable, "-m", "ancf_casadi.cli", "solve", str(path), "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    res = run_cli("solve", path, "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     result = json.loads((tmp_path / "result.json").read_text())
     assert abs(result["tip"]["displacement"][1] - paper) < 5e-8
