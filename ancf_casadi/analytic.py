@@ -36,8 +36,8 @@ def _integrals(phi_l: float) -> tuple[float, float]:
 class ElasticaTip:
     alpha: float
     rotation: float  # tip rotation (rad), negative = downward
-    ux: float        # tip displacement / L along the beam
-    uy: float        # tip displacement / L transverse (negative = along the load)
+    ux: float  # tip displacement / L along the beam
+    uy: float  # tip displacement / L transverse (negative = along the load)
 
 
 def cantilever_elastica(alpha: float) -> ElasticaTip:

@@ -22,17 +22,18 @@ from .shapes import expand, shape_values
 class Scatter:
     """Index maps from element blocks to the free coordinates."""
 
-    grad: ca.DM          # (n_free, n_el * n_e)
-    hess: ca.DM          # (nnz, n_el * n_e * n_e)
+    grad: ca.DM  # (n_free, n_el * n_e)
+    hess: ca.DM  # (nnz, n_el * n_e * n_e)
     sparsity: ca.Sparsity
 
     @classmethod
     def build(cls, elem_dofs: np.ndarray, free_index: np.ndarray, n_free: int) -> Scatter:
         n_el, n_e = elem_dofs.shape
-        loc = free_index[elem_dofs]                      # (n_el, n_e), -1 where fixed
+        loc = free_index[elem_dofs]  # (n_el, n_e), -1 where fixed
         e_idx, a_idx = np.nonzero(loc >= 0)
-        grad = ca.DM.triplet(loc[e_idx, a_idx].tolist(), (e_idx * n_e + a_idx).tolist(),
-                             ca.DM.ones(len(e_idx)), n_free, n_el * n_e)
+        grad = ca.DM.triplet(
+            loc[e_idx, a_idx].tolist(), (e_idx * n_e + a_idx).tolist(), ca.DM.ones(len(e_idx)), n_free, n_el * n_e
+        )
         # Hessian entries (e, a, b) with both coordinates free
         I = np.broadcast_to(loc[:, :, None], (n_el, n_e, n_e))
         J = np.broadcast_to(loc[:, None, :], (n_el, n_e, n_e))
@@ -45,7 +46,7 @@ class Scatter:
         u_cols, u_rows = uniq // n_free, uniq % n_free
         colind = np.searchsorted(u_cols, np.arange(n_free + 1))
         sparsity = ca.Sparsity(n_free, n_free, colind.tolist(), u_rows.tolist())
-        flat = e * n_e * n_e + b * n_e + a               # column-major vec of each element Hessian
+        flat = e * n_e * n_e + b * n_e + a  # column-major vec of each element Hessian
         hess = ca.DM.triplet(nz.tolist(), flat.tolist(), ca.DM.ones(len(nz)), len(uniq), n_el * n_e * n_e)
         return cls(grad, hess, sparsity)
 

@@ -39,8 +39,10 @@ def cmd_elements(args) -> int:
         print(json.dumps(rows, indent=2))
         return 0
     for r in rows:
-        print(f"{r['name']:<8} {r['dim']}D  {r['n_coordinates']:>3} coords  {', '.join(r['coordinates_per_node']):<40} "
-              f"{r['description']}")
+        print(
+            f"{r['name']:<8} {r['dim']}D  {r['n_coordinates']:>3} coords  {', '.join(r['coordinates_per_node']):<40} "
+            f"{r['description']}"
+        )
     return 0
 
 
@@ -84,8 +86,12 @@ def result_dict(sol: StaticSolution) -> dict:
         "status": sol.status.value,
         "message": sol.status.message + (f"; {sol.detail}" if sol.detail else ""),
         "lambda": sol.lam,
-        "tip": {"X": tip["X"], "position": _pad3(tip["position"]), "displacement": _pad3(tip["displacement"]),
-                "rotation": tip["rotation"]},
+        "tip": {
+            "X": tip["X"],
+            "position": _pad3(tip["position"]),
+            "displacement": _pad3(tip["displacement"]),
+            "rotation": tip["rotation"],
+        },
         "iterations": sol.iterations,
         "build_s": sol.build_s,
         "solve_s": sol.solve_s,
@@ -106,8 +112,12 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
         "status": path.status.value,
         "message": path.status.message + (f"; {path.detail}" if path.detail else ""),
         "lambda": last["lambda"],
-        "tip": {"X": tip_x, "position": _pad3(pos), "displacement": [last["tip_ux"], last["tip_uy"], last["tip_uz"]],
-                "rotation": last["tip_rotation"]},
+        "tip": {
+            "X": tip_x,
+            "position": _pad3(pos),
+            "displacement": [last["tip_ux"], last["tip_uy"], last["tip_uz"]],
+            "rotation": last["tip_rotation"],
+        },
         "points": len(rows),
         "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
         "method": path.method,
@@ -135,13 +145,24 @@ def _run_dynamic(scene, a, x0, out: Path) -> int:
         q[m.fixed] += up
         q[m.free] += row["x"]
         tip = _pad3(m.point(q, m.beam.length)[0])
-        fh.write(f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
-                 f"{row['strain']:.10g},{row['potential']:.10g},{row['total']:.10g}\n")
+        fh.write(
+            f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
+            f"{row['strain']:.10g},{row['potential']:.10g},{row['total']:.10g}\n"
+        )
         fh.flush()
 
     try:
-        tr = simulate(m, a.integrator, t_end=a.t_end, dt=a.dt, x0=x0, damping=a.damping, adaptive=a.adaptive,
-                      on_store=write, progress=None)
+        tr = simulate(
+            m,
+            a.integrator,
+            t_end=a.t_end,
+            dt=a.dt,
+            x0=x0,
+            damping=a.damping,
+            adaptive=a.adaptive,
+            on_store=write,
+            progress=None,
+        )
     finally:
         fh.close()
     k = len(tr.t) - 1
@@ -152,11 +173,19 @@ def _run_dynamic(scene, a, x0, out: Path) -> int:
         "status": tr.status.value,
         "message": tr.status.message + (f"; {tr.detail}" if tr.detail else ""),
         "t": float(tr.t[-1]),
-        "tip": {"X": m.beam.length, "position": _pad3(pos), "displacement": _pad3(pos - ref),
-                "rotation": m.rotation(q, m.beam.length)},
-        "integrator": tr.integrator, "steps": tr.steps, "newton_iterations": tr.newton_iterations,
-        "build_s": tr.build_s, "solve_s": tr.wall_s,
-        "element": m.beam.element.name, "n_elements": m.beam.n_elements,
+        "tip": {
+            "X": m.beam.length,
+            "position": _pad3(pos),
+            "displacement": _pad3(pos - ref),
+            "rotation": m.rotation(q, m.beam.length),
+        },
+        "integrator": tr.integrator,
+        "steps": tr.steps,
+        "newton_iterations": tr.newton_iterations,
+        "build_s": tr.build_s,
+        "solve_s": tr.wall_s,
+        "element": m.beam.element.name,
+        "n_elements": m.beam.n_elements,
         "nodes": [_pad3(m.point(q, float(x))[0]) for x in m.beam.node_x],
     }
     (out / "result.json").write_text(json.dumps(result, indent=2))
@@ -191,8 +220,10 @@ def cmd_solve(args) -> int:
         with (out / "path.csv").open("w") as fh:
             fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
             for r in rows:
-                fh.write(f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
-                         f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n")
+                fh.write(
+                    f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
+                    f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
+                )
         (out / "result.json").write_text(json.dumps(result, indent=2))
         print(out / "result.json")
         if not path.status.ok:

@@ -14,7 +14,7 @@ from .dofs import DofMap
 
 
 class ClampPreset(enum.Enum):
-    FULL = "full"    # every coordinate of the node fixed
+    FULL = "full"  # every coordinate of the node fixed
     PAPER = "paper"  # the paper's clamp: the element's ``paper_clamp_free`` components left free
 
 
@@ -164,8 +164,8 @@ class RotatingClamp:
                 out[i] = out[j] = (0.0, 0.0, 0.0)
                 continue
             gx, gy = q_ref[i], q_ref[j]
-            rx, ry = c * gx - s * gy, s * gx + c * gy      # R g
-            dx, dy = -ry, rx                                # dR/dtheta g
+            rx, ry = c * gx - s * gy, s * gx + c * gy  # R g
+            dx, dy = -ry, rx  # dR/dtheta g
             out[i] = (rx - gx, omega * dx, alpha * dx - omega**2 * rx)
             out[j] = (ry - gy, omega * dy, alpha * dy - omega**2 * ry)
         return out

@@ -25,8 +25,9 @@ class DofMap:
     def index(self, node: int, coordinate: str, axis: int) -> int:
         el = self.beam.element
         if coordinate not in el.coordinates:
-            raise ValueError(f"coordinate: {coordinate!r} is not a coordinate of element {el.name!r} "
-                             f"({', '.join(el.coordinates)})")
+            raise ValueError(
+                f"coordinate: {coordinate!r} is not a coordinate of element {el.name!r} ({', '.join(el.coordinates)})"
+            )
         if not 0 <= axis < el.dim:
             raise ValueError(f"component: axis {AXES[axis] if axis < 3 else axis} does not exist in {el.dim}D")
         return (node * el.coords_per_node + el.coordinates.index(coordinate)) * el.dim + axis
@@ -54,7 +55,7 @@ class DofMap:
         for n, x in enumerate(self.beam.node_x):
             for c, coord in enumerate(el.parsed):
                 start = (n * el.coords_per_node + c) * el.dim
-                q[start:start + el.dim] = coord.reference_value(x, self.beam.height, self.beam.width, el.dim)
+                q[start : start + el.dim] = coord.reference_value(x, self.beam.height, self.beam.width, el.dim)
         return q
 
     def scales(self) -> np.ndarray:

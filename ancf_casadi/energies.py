@@ -28,8 +28,7 @@ from .materials import Law, elasticity_matrix, voigt_strain
 Density = Callable[[PointField, Law, ca.SX], ca.SX]
 
 # Voigt component names per dimension
-COMPONENTS = {2: ("eps_x", "eps_y", "gamma_xy"),
-              3: ("eps_x", "eps_y", "eps_z", "gamma_yz", "gamma_xz", "gamma_xy")}
+COMPONENTS = {2: ("eps_x", "eps_y", "gamma_xy"), 3: ("eps_x", "eps_y", "eps_z", "gamma_yz", "gamma_xz", "gamma_xy")}
 
 
 def continuum(field: PointField, law: Law, mat) -> ca.SX:

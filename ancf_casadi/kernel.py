@@ -32,9 +32,7 @@ def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat):
 
 def _check_law(element: Element, law: Law) -> None:
     if law.dim != element.dim:
-        raise ValueError(
-            f"law: {law.value!r} is for {law.dim}D elements; element {element.name!r} is {element.dim}D"
-        )
+        raise ValueError(f"law: {law.value!r} is for {law.dim}D elements; element {element.name!r} is {element.dim}D")
 
 
 @cache
@@ -53,8 +51,7 @@ def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None
         for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
             energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat)
         energy *= length * height * width
-    return ca.Function(f"U_{element.name}_{law.value}", [q, geom, mat], [energy],
-                       ["u", "geom", "mat"], ["U"])
+    return ca.Function(f"U_{element.name}_{law.value}", [q, geom, mat], [energy], ["u", "geom", "mat"], ["U"])
 
 
 @dataclass(frozen=True)
@@ -65,9 +62,9 @@ class Kernel:
     line search, say) does not pay for the Hessian.
     """
 
-    energy: ca.Function    # -> U
+    energy: ca.Function  # -> U
     gradient: ca.Function  # -> (U, grad)
-    hessian: ca.Function   # -> hess (dense, symmetric)
+    hessian: ca.Function  # -> hess (dense, symmetric)
 
 
 @cache

@@ -36,8 +36,8 @@ from .shapes import expand, shape_values
 
 class MomentFormulation(enum.Enum):
     ROTATION = "rotation"  # work on the rotation of r_X (the centreline tangent), conservative
-    SECTION = "section"    # work on the rotation of r_Y (the cross-section), conservative, planar
-    EQ22 = "eq22"          # the paper's generalised force, not conservative
+    SECTION = "section"  # work on the rotation of r_Y (the cross-section), conservative, planar
+    EQ22 = "eq22"  # the paper's generalised force, not conservative
 
 
 def _vector(name: str, value, dim: int) -> np.ndarray:
@@ -125,8 +125,9 @@ class PointMoment:
             try:
                 object.__setattr__(self, "formulation", MomentFormulation(self.formulation))
             except ValueError:
-                raise ValueError(f"formulation: unknown moment formulation {self.formulation!r}; "
-                                 "known: rotation, section, eq22") from None
+                raise ValueError(
+                    f"formulation: unknown moment formulation {self.formulation!r}; known: rotation, section, eq22"
+                ) from None
 
     def components(self, dim: int) -> np.ndarray:
         """(M_x, M_y, M_z)."""
@@ -142,8 +143,10 @@ class PointMoment:
         self.components(dofs.beam.dim)
         el = dofs.beam.element
         if self.formulation is not MomentFormulation.ROTATION and not el.has_section:
-            raise ValueError(f"formulation: {self.formulation.value!r} needs r_Y, which element {el.name!r} "
-                             "does not have; use 'rotation'")
+            raise ValueError(
+                f"formulation: {self.formulation.value!r} needs r_Y, which element {el.name!r} "
+                "does not have; use 'rotation'"
+            )
         if self.formulation is MomentFormulation.SECTION and dofs.beam.dim != 2:
             raise ValueError("formulation: 'section' is planar; use 'rotation' or 'eq22' in 3D")
 
@@ -158,7 +161,7 @@ class PointMoment:
         idx = dofs.element_dofs()[e].tolist()
         qe = q[idx]
         # B[g] maps the element coordinates to the gradient r_X, r_Y, r_Z at the centreline point
-        derivs = shape_values(beam.element, beam.geom, xi)[1:1 + dim]
+        derivs = shape_values(beam.element, beam.geom, xi)[1 : 1 + dim]
         B = [ca.DM(expand(d, dim)) for d in derivs]
         grads = [b @ qe for b in B]
         m = self.components(dim)

@@ -89,8 +89,9 @@ class Beam:
         pos = x / self.element_length
         k = round(pos)
         if abs(pos - k) > 1e-9 * max(1.0, abs(pos)) or not 0 <= k <= self.n_elements:
-            raise ValueError(f"{what}: no node at X = {x} (nodes at multiples of {self.element_length:g} in "
-                             f"[0, {self.length:g}])")
+            raise ValueError(
+                f"{what}: no node at X = {x} (nodes at multiples of {self.element_length:g} in [0, {self.length:g}])"
+            )
         return int(k)
 
     def locate(self, x: float, what: str = "at") -> tuple[int, float]:

@@ -30,9 +30,9 @@ from .shapes import expand, shape_values
 class ModelFunctions:
     """The casadi Functions of a model; inputs ``(x, lam, mat)`` unless said otherwise."""
 
-    potential: ca.Function   # -> total potential energy U - lam W (conservative part)
-    residual: ca.Function    # -> R = dU/dx - lam (dW/dx + P^T Q)
-    tangent: ca.Function     # -> K = dR/dx, sparse
+    potential: ca.Function  # -> total potential energy U - lam W (conservative part)
+    residual: ca.Function  # -> R = dU/dx - lam (dW/dx + P^T Q)
+    tangent: ca.Function  # -> K = dR/dx, sparse
     strain_energy: ca.Function  # -> U
     newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
     # the same with the supported coordinates' displacements ``up`` (in ``Model.fixed`` order) as an input,
@@ -73,8 +73,10 @@ class Model:
             raise ValueError(f"threads: must be a positive integer, got {self.threads!r}")
         el = self.beam.element
         if self.material.law.dim != el.dim:
-            raise ValueError(f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
-                             f"element {el.name!r} is {el.dim}D")
+            raise ValueError(
+                f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
+                f"element {el.name!r} is {el.dim}D"
+            )
         dofs = self.dofs
         for c in self.constraints:
             if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed, RotatingClamp)):
@@ -179,16 +181,23 @@ class Model:
         lam = ca.MX.sym("lam")
         mat = ca.MX.sym("mat", 3)
         up = ca.MX.sym("up", self.fixed.size)
-        P = ca.DM.triplet(self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free),
-                          self.dofs.n_dofs, self.n_free)
-        Pf = ca.DM.triplet(self.fixed.tolist(), list(range(self.fixed.size)), ca.DM.ones(self.fixed.size),
-                           self.dofs.n_dofs, self.fixed.size)
+        P = ca.DM.triplet(
+            self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free), self.dofs.n_dofs, self.n_free
+        )
+        Pf = ca.DM.triplet(
+            self.fixed.tolist(),
+            list(range(self.fixed.size)),
+            ca.DM.ones(self.fixed.size),
+            self.dofs.n_dofs,
+            self.fixed.size,
+        )
         u = Pf @ up + P @ x
         q = ca.DM(self.q_ref) + u
         # elastic part: the element kernel mapped over the mesh, scattered
         kernel = element_kernel(el, self.material.law)
         ue = ca.reshape(u[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
         geom = ca.DM(beam.geom)
+
         def mapped(f: ca.Function) -> ca.Function:
             return f.map(n_el, "thread", self.threads) if self.threads > 1 else f.map(n_el)
 
@@ -202,8 +211,11 @@ class Model:
         work: ca.MX = ca.MX(0)
         force = ca.MX.zeros(self.dofs.n_dofs)
         for load in self.loads:
-            terms = (load.terms(self.dofs, q, self.material.density) if isinstance(load, Gravity)
-                     else load.terms(self.dofs, q))
+            terms = (
+                load.terms(self.dofs, q, self.material.density)
+                if isinstance(load, Gravity)
+                else load.terms(self.dofs, q)
+            )
             work = work + terms.work
             if terms.force is not None:
                 force = force + terms.force
@@ -229,7 +241,9 @@ class Model:
             tangent=ca.Function("tangent", inputs, [K], names, ["K"]),
             strain_energy=ca.Function("strain_energy", inputs, [U], names, ["U"]),
             newton_step=ca.Function("newton_step", inputs, [R, dx], names, ["R", "dx"]),
-            energy_up=energy_up, residual_up=residual_up, tangent_up=tangent_up,
+            energy_up=energy_up,
+            residual_up=residual_up,
+            tangent_up=tangent_up,
         )
 
     @cached_property

@@ -32,6 +32,7 @@ def gradient_operators(dofs: DofMap, x: float, axis: int) -> list[tuple[np.ndarr
 def unwrapped_angle(vectors, first: int = 0, second: int = 1):
     """Continuous angle of the last of ``vectors`` (2D components ``first``, ``second``), accumulated along
     the sequence from the principal angle of the first.  Works on floats, numpy arrays and casadi MX."""
+
     def ang(a, b):
         cross = a[first] * b[second] - a[second] * b[first]
         dot = a[first] * b[first] + a[second] * b[second]
@@ -46,6 +47,7 @@ def unwrapped_angle(vectors, first: int = 0, second: int = 1):
 
 def section_angle(dofs: DofMap, q, x: float, axis: int = 0, first: int = 0, second: int = 1):
     """Unwrapped angle at X of the gradient along ``axis`` (0: r_X), in the plane (first, second)."""
-    vectors = [B @ q[idx] if isinstance(q, np.ndarray) else B @ q[idx.tolist()]
-               for idx, B in gradient_operators(dofs, x, axis)]
+    vectors = [
+        B @ q[idx] if isinstance(q, np.ndarray) else B @ q[idx.tolist()] for idx, B in gradient_operators(dofs, x, axis)
+    ]
     return unwrapped_angle(vectors, first, second)

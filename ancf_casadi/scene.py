@@ -105,8 +105,12 @@ def _table(data: dict, name: str, allowed: set[str], required: set[str] = frozen
 
 
 def _beam(data: dict) -> Beam:
-    d = _table(data, "beam", {"element", "length", "height", "width", "elements"},
-               {"element", "length", "height", "width", "elements"})
+    d = _table(
+        data,
+        "beam",
+        {"element", "length", "height", "width", "elements"},
+        {"element", "length", "height", "width", "elements"},
+    )
     try:
         return Beam(d["element"], d["length"], d["height"], d["width"], d["elements"])
     except ValueError as exc:
@@ -181,8 +185,19 @@ def _load(i: int, data: dict, table: str = "load"):
     raise SceneError(f"{where}.kind: unknown load {kind!r}; known: force, moment, gravity")
 
 
-DYNAMIC_KEYS = {"kind", "t_end", "dt", "integrator", "rho_inf", "alpha", "beta", "gamma", "adaptive_tol",
-                "rayleigh_mass", "rayleigh_stiffness"}
+DYNAMIC_KEYS = {
+    "kind",
+    "t_end",
+    "dt",
+    "integrator",
+    "rho_inf",
+    "alpha",
+    "beta",
+    "gamma",
+    "adaptive_tol",
+    "rayleigh_mass",
+    "rayleigh_stiffness",
+}
 
 
 def _number(d: dict, key: str, default=None, positive: bool = True) -> float:
@@ -195,8 +210,14 @@ def _number(d: dict, key: str, default=None, positive: bool = True) -> float:
 def _dynamic(d: dict) -> DynamicAnalysis:
     _table(d, "analysis", DYNAMIC_KEYS, {"kind", "t_end", "dt"})
     name = d.get("integrator", "generalized_alpha")
-    options = {"generalized_alpha": {"rho_inf"}, "hht": {"alpha"}, "newmark": {"beta", "gamma"}, "bdf2": set(),
-               "radau_iia": set(), "rk4": set()}
+    options = {
+        "generalized_alpha": {"rho_inf"},
+        "hht": {"alpha"},
+        "newmark": {"beta", "gamma"},
+        "bdf2": set(),
+        "radau_iia": set(),
+        "rk4": set(),
+    }
     if name not in options:
         raise SceneError(f"analysis.integrator: unknown integrator {name!r}; known: {', '.join(options)}")
     for key in ("rho_inf", "alpha", "beta", "gamma"):
@@ -218,8 +239,9 @@ def _dynamic(d: dict) -> DynamicAnalysis:
     adaptive = Adaptive(tol=_number(d, "adaptive_tol")) if "adaptive_tol" in d else None
     damping = None
     if "rayleigh_mass" in d or "rayleigh_stiffness" in d:
-        damping = Rayleigh(_number(d, "rayleigh_mass", 0.0, positive=False),
-                           _number(d, "rayleigh_stiffness", 0.0, positive=False))
+        damping = Rayleigh(
+            _number(d, "rayleigh_mass", 0.0, positive=False), _number(d, "rayleigh_stiffness", 0.0, positive=False)
+        )
     return DynamicAnalysis(integ, _number(d, "t_end"), _number(d, "dt"), adaptive, damping)
 
 
@@ -233,8 +255,9 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
         raise SceneError(f"analysis.kind: unknown analysis {data.get('kind')!r}; known: {known}") from None
     if kind is AnalysisKind.DYNAMIC:
         return _dynamic(data)
-    d = _table(data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor"},
-               {"kind"})
+    d = _table(
+        data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor"}, {"kind"}
+    )
     for key in ("method", "monitor"):
         if kind is not AnalysisKind.PATH and key in d:
             raise SceneError(f"analysis.{key}: only a 'path' analysis takes this key")
@@ -266,8 +289,7 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
     if method == "arclength":
         if "solver" in d and name != "newton":
             raise SceneError("analysis.solver: the arc-length corrector is Newton on the bordered system")
-        return PathAnalysis(ArcLength(ds=abs(lam) / steps, ds_max=max(abs(lam) / steps * 10, 0.5)), float(lam),
-                            monitor)
+        return PathAnalysis(ArcLength(ds=abs(lam) / steps, ds_max=max(abs(lam) / steps * 10, 0.5)), float(lam), monitor)
     if method == "load":
         return PathAnalysis(LoadControl(steps=steps, corrector=solvers[name]), float(lam), monitor)
     raise SceneError(f"analysis.method: unknown method {method!r}; known: arclength, load")
@@ -284,8 +306,11 @@ def scene_from_dict(data: dict) -> Scene:
     analysis = _analysis(data.get("analysis", {"kind": "static"}))
     if isinstance(analysis, DynamicAnalysis) and material.density is None:
         raise SceneError("material.density: a dynamic analysis needs the density")
-    corrector = (analysis.solver if isinstance(analysis, StaticAnalysis)
-                 else getattr(getattr(analysis, "method", None), "corrector", None))
+    corrector = (
+        analysis.solver
+        if isinstance(analysis, StaticAnalysis)
+        else getattr(getattr(analysis, "method", None), "corrector", None)
+    )
     if isinstance(corrector, Ipopt):
         for i, ld in enumerate(loads):
             if isinstance(ld, PointMoment) and not ld.conservative:
@@ -297,8 +322,10 @@ def scene_from_dict(data: dict) -> Scene:
         except ValueError as exc:
             raise _reraise("analysis", exc, {}) from None
     if material.law.dim != beam.dim:
-        raise SceneError(f"material.law: {material.law.value!r} is for {material.law.dim}D elements; "
-                         f"element {beam.element.name!r} is {beam.dim}D")
+        raise SceneError(
+            f"material.law: {material.law.value!r} is for {material.law.dim}D elements; "
+            f"element {beam.element.name!r} is {beam.dim}D"
+        )
     for i, c in enumerate(constraints):
         try:
             c.fixed_dofs(dofs)

@@ -49,8 +49,11 @@ def shape_function(element: Element) -> ca.Function:
     ds_dy = ca.jacobian(s, y).T
     ds_dz = ca.jacobian(s, z).T
     return ca.Function(
-        f"S_{element.name}", [xi, y, z, geom], [s, ds_dx, ds_dy, ds_dz],
-        ["xi", "Y", "Z", "geom"], ["S", "S_X", "S_Y", "S_Z"],
+        f"S_{element.name}",
+        [xi, y, z, geom],
+        [s, ds_dx, ds_dy, ds_dz],
+        ["xi", "Y", "Z", "geom"],
+        ["S", "S_X", "S_Y", "S_Z"],
     )
 
 

@@ -34,18 +34,38 @@ def run() -> list[dict]:
         build_s = time.perf_counter() - t0
         tr = simulate(model, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3, system=system)
         n = model.n_free
-        args = (np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), 1e-3, GeneralizedAlpha(0.8).coefficients(),
-                [], [], [], model.mat)
+        args = (
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(n),
+            1e-3,
+            GeneralizedAlpha(0.8).coefficients(),
+            [],
+            [],
+            [],
+            model.mat,
+        )
         t0 = time.perf_counter()
         for _ in range(tr.newton_iterations):
             system.alpha_step(np.zeros(n), *args)
         call_s = time.perf_counter() - t0
-        rows.append({"element": element, "n_unknowns": n, "build_s": build_s, "wall_s": tr.wall_s,
-                     "newton_iterations": tr.newton_iterations, "call_s": call_s,
-                     "overhead": tr.wall_s / call_s - 1.0})
-        print(f"{element:6} unknowns={n:4}  build {build_s:.3f}s  1 s of motion {tr.wall_s:.2f}s "
-              f"({tr.newton_iterations} Newton iterations, {1e3 * tr.wall_s / tr.newton_iterations:.2f} ms each); "
-              f"step Function alone {call_s:.2f}s; driver overhead {100 * (tr.wall_s / call_s - 1):.0f} %")
+        rows.append(
+            {
+                "element": element,
+                "n_unknowns": n,
+                "build_s": build_s,
+                "wall_s": tr.wall_s,
+                "newton_iterations": tr.newton_iterations,
+                "call_s": call_s,
+                "overhead": tr.wall_s / call_s - 1.0,
+            }
+        )
+        print(
+            f"{element:6} unknowns={n:4}  build {build_s:.3f}s  1 s of motion {tr.wall_s:.2f}s "
+            f"({tr.newton_iterations} Newton iterations, {1e3 * tr.wall_s / tr.newton_iterations:.2f} ms each); "
+            f"step Function alone {call_s:.2f}s; driver overhead {100 * (tr.wall_s / call_s - 1):.0f} %"
+        )
     return rows
 
 

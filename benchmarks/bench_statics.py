@@ -46,7 +46,7 @@ def run(repeats: int = 5) -> list[dict]:
         element_kernel(el, law)
         kernel_s = time.perf_counter() - t0
         for n in (10, 100):
-            for threads in ((1, 2) if el.dim == 3 else (1,)):
+            for threads in (1, 2) if el.dim == 3 else (1,):
                 model = build_model(case, element, n)
                 model = ac.Model(model.beam, model.material, model.constraints, model.loads, threads=threads)
                 t0 = time.perf_counter()
@@ -59,18 +59,31 @@ def run(repeats: int = 5) -> list[dict]:
                 res = ipopt.solve(model.x_ref, 1.0)
                 ipopt_s = _median_time(lambda ipopt=ipopt, model=model: ipopt.solve(model.x_ref, 1.0), repeats)
                 newton_s = _median_time(lambda newton=newton, model=model: newton.solve(model.x_ref, 1.0), repeats)
-                rows.append({
-                    "element": element, "n_elements": n, "threads": threads, "n_unknowns": model.n_free,
-                    "kernel_s": kernel_s, "model_s": model_s, "solver_s": solver_s, "ipopt_s": ipopt_s,
-                    "ipopt_iterations": res.iterations, "newton_s": newton_s, "ipopt_over_newton": ipopt_s / newton_s,
-                })
-                print(f"{element:6} n={n:3} threads={threads} unknowns={model.n_free:5}  kernel {kernel_s:6.3f}s  "
-                      f"model {model_s:6.3f}s  nlpsol {solver_s:6.3f}s  ipopt {ipopt_s:7.4f}s "
-                      f"({res.iterations} it)  newton {newton_s:7.4f}s  ratio {ipopt_s / newton_s:4.2f}")
+                rows.append(
+                    {
+                        "element": element,
+                        "n_elements": n,
+                        "threads": threads,
+                        "n_unknowns": model.n_free,
+                        "kernel_s": kernel_s,
+                        "model_s": model_s,
+                        "solver_s": solver_s,
+                        "ipopt_s": ipopt_s,
+                        "ipopt_iterations": res.iterations,
+                        "newton_s": newton_s,
+                        "ipopt_over_newton": ipopt_s / newton_s,
+                    }
+                )
+                print(
+                    f"{element:6} n={n:3} threads={threads} unknowns={model.n_free:5}  kernel {kernel_s:6.3f}s  "
+                    f"model {model_s:6.3f}s  nlpsol {solver_s:6.3f}s  ipopt {ipopt_s:7.4f}s "
+                    f"({res.iterations} it)  newton {newton_s:7.4f}s  ratio {ipopt_s / newton_s:4.2f}"
+                )
     for r in rows:
         if r["element"] == "shen" and r["threads"] == 2:
-            serial = next(s for s in rows if s["element"] == "shen" and s["n_elements"] == r["n_elements"]
-                          and s["threads"] == 1)
+            serial = next(
+                s for s in rows if s["element"] == "shen" and s["n_elements"] == r["n_elements"] and s["threads"] == 1
+            )
             r["speedup_threads"] = serial["ipopt_s"] / r["ipopt_s"]
             print(f"shen n={r['n_elements']}: IPOPT with 2 threads is {r['speedup_threads']:.2f}x faster than serial")
     return rows

@@ -21,15 +21,28 @@ def material(element: str, E: float, nu: float, density: float) -> ac.Material:
     return ac.Material(law, E, nu, density, ac.paper_shear_factor(nu))
 
 
-def model(element: str, n: int, length: float, height: float, width: float, mat_args: tuple, supports, loads,
-          ) -> ac.Model:
+def model(
+    element: str,
+    n: int,
+    length: float,
+    height: float,
+    width: float,
+    mat_args: tuple,
+    supports,
+    loads,
+) -> ac.Model:
     el = ac.get_element(element)
     constraints = list(supports)
     if el.dim == 3:
         constraints.append(ac.Symmetry())
         loads = [_to3d(ld) for ld in loads]
-    return ac.Model(ac.Beam(el, length, height, width, n), material(element, *mat_args), constraints, loads,
-                    threads=2 if el.dim == 3 else 1)
+    return ac.Model(
+        ac.Beam(el, length, height, width, n),
+        material(element, *mat_args),
+        constraints,
+        loads,
+        threads=2 if el.dim == 3 else 1,
+    )
 
 
 def _to3d(load):
@@ -42,8 +55,9 @@ def _to3d(load):
     return load
 
 
-def run_elements(build, elements, integrator, t_end: float, dt: float, progress, label: str,
-                 store_every: int = 1) -> dict:
+def run_elements(
+    build, elements, integrator, t_end: float, dt: float, progress, label: str, store_every: int = 1
+) -> dict:
     out = {}
     bar = Progress(len(elements), label, progress)
     for el in elements:
@@ -74,15 +88,21 @@ def summary_of(trajectories: dict) -> dict:
     for el, tr in trajectories.items():
         e = tr.energies
         peak = float(np.max(e["kinetic"])) or 1.0
-        out[el] = {"status": tr.status.value, "detail": tr.detail, "steps": tr.steps,
-                   "newton_iterations": tr.newton_iterations, "wall_s": tr.wall_s,
-                   "energy_gain_over_peak_kinetic": float((e["total"].max() - e["total"][0]) / peak),
-                   "energy_loss_over_peak_kinetic": float((e["total"][0] - e["total"][-1]) / peak)}
+        out[el] = {
+            "status": tr.status.value,
+            "detail": tr.detail,
+            "steps": tr.steps,
+            "newton_iterations": tr.newton_iterations,
+            "wall_s": tr.wall_s,
+            "energy_gain_over_peak_kinetic": float((e["total"].max() - e["total"][0]) / peak),
+            "energy_loss_over_peak_kinetic": float((e["total"][0] - e["total"][-1]) / peak),
+        }
     return out
 
 
-def save_trajectories(name: str, out_dir: Path, trajectories: dict, summary: dict, title: str,
-                      extra_plot=None) -> list[Path]:
+def save_trajectories(
+    name: str, out_dir: Path, trajectories: dict, summary: dict, title: str, extra_plot=None
+) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, name, rows_of(trajectories), COLUMNS, summary)
     from ancf_casadi.plotting import pyplot
@@ -108,12 +128,14 @@ def save_trajectories(name: str, out_dir: Path, trajectories: dict, summary: dic
     return paths
 
 
-def convergence(build, integrator, t_end: float, step_reference, dts=(2e-3, 1e-3, 5e-4), meshes=(5, 10, 20),
-                fine_mesh: int = 40) -> dict:
+def convergence(
+    build, integrator, t_end: float, step_reference, dts=(2e-3, 1e-3, 5e-4), meshes=(5, 10, 20), fine_mesh: int = 40
+) -> dict:
     """NE's step convergence (max tip distance from ``step_reference``) and mesh convergence (from
     ``fine_mesh`` elements), both with ``integrator``."""
-    steps = {str(dt): tip_difference(simulate(build("ne"), integrator, t_end=t_end, dt=dt), step_reference)
-             for dt in dts}
+    steps = {
+        str(dt): tip_difference(simulate(build("ne"), integrator, t_end=t_end, dt=dt), step_reference) for dt in dts
+    }
     fine = simulate(build("ne", fine_mesh), integrator, t_end=t_end, dt=1e-3)
     mesh = {str(n): tip_difference(simulate(build("ne", n), integrator, t_end=t_end, dt=1e-3), fine) for n in meshes}
     return {"ne_step_convergence_max_tip_m": steps, "ne_mesh_convergence_max_tip_m": mesh}

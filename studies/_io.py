@@ -17,8 +17,13 @@ def write_csv(path: Path, rows: list[dict], columns: tuple[str, ...] | None = No
     return path
 
 
-def write_tables(out_dir: Path, name: str, rows: list[dict], columns: tuple[str, ...], summary: dict | None = None,
-                 ) -> list[Path]:
+def write_tables(
+    out_dir: Path,
+    name: str,
+    rows: list[dict],
+    columns: tuple[str, ...],
+    summary: dict | None = None,
+) -> list[Path]:
     """``name.csv`` (and ``name_summary.json`` when there is a summary) in ``out_dir``."""
     import json
 

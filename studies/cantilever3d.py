@@ -51,9 +51,19 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
             d = sol.tip()["displacement"]
             if element == "shen":
                 shen_tip = d[axis]
-            rows.append({"beam": beam, "load": load, "element": element, "n_elements": n, "tip_ux": d[0],
-                         "tip_uy": d[1], "tip_uz": d[2], "shen_tip": shen_tip,
-                         "rel_diff": abs(d[axis] - shen_tip) / abs(shen_tip)})
+            rows.append(
+                {
+                    "beam": beam,
+                    "load": load,
+                    "element": element,
+                    "n_elements": n,
+                    "tip_ux": d[0],
+                    "tip_uy": d[1],
+                    "tip_uz": d[2],
+                    "shen_tip": shen_tip,
+                    "rel_diff": abs(d[axis] - shen_tip) / abs(shen_tip),
+                }
+            )
             bar.advance(f"{beam} {load} {element}")
     return {"rows": rows}
 

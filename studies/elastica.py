@@ -59,8 +59,19 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
             for a, d in solved:
                 ref = refs[a]
                 rel = max(abs(d[0] / L - ref.ux) / abs(ref.ux), abs(d[1] / L - ref.uy) / abs(ref.uy))
-                rows.append({"element": element, "n_elements": n, "load_parameter": a, "tip_ux": d[0], "tip_uy": d[1],
-                             "ref_ux": ref.ux * L, "ref_uy": ref.uy * L, "rel_error": rel, "path_s": path_s})
+                rows.append(
+                    {
+                        "element": element,
+                        "n_elements": n,
+                        "load_parameter": a,
+                        "tip_ux": d[0],
+                        "tip_uy": d[1],
+                        "ref_ux": ref.ux * L,
+                        "ref_uy": ref.uy * L,
+                        "rel_error": rel,
+                        "path_s": path_s,
+                    }
+                )
             bar.advance(f"{element} n={n}")
     return {"rows": rows, "meshes": meshes, "alphas": alphas}
 
@@ -80,8 +91,14 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     n_show = 10 if 10 in results["meshes"] else results["meshes"][0]
     for i, el in enumerate(ELEMENTS):
         sel = [r for r in rows if r["element"] == el and r["n_elements"] == n_show]
-        ax.plot([L + r["tip_ux"] for r in sel], [r["tip_uy"] for r in sel], "o--", ms=3, color=f"C{i}",
-                label=f"{ac.get_element(el).label}, {n_show} el.")
+        ax.plot(
+            [L + r["tip_ux"] for r in sel],
+            [r["tip_uy"] for r in sel],
+            "o--",
+            ms=3,
+            color=f"C{i}",
+            label=f"{ac.get_element(el).label}, {n_show} el.",
+        )
     ax.set_xlabel("tip x (m)")
     ax.set_ylabel("tip y (m)")
     ax.set_title("tip path, P L^2/EI = 0 ... 10")
@@ -92,8 +109,15 @@ def save(results: dict, out_dir: Path) -> list[Path]:
         for a, style in ((1.0, ":"), (10.0, "-")):
             sel = [r for r in rows if r["element"] == el and r["load_parameter"] == a]
             if sel:
-                ax.loglog([r["n_elements"] for r in sel], [r["rel_error"] for r in sel], style, marker="o", ms=3,
-                          color=f"C{i}", label=f"{ac.get_element(el).label}, PL²/EI={a:g}")
+                ax.loglog(
+                    [r["n_elements"] for r in sel],
+                    [r["rel_error"] for r in sel],
+                    style,
+                    marker="o",
+                    ms=3,
+                    color=f"C{i}",
+                    label=f"{ac.get_element(el).label}, PL²/EI={a:g}",
+                )
     ax.axhline(6e-4, color="r", lw=1, ls="--", label="6e-4")
     ax.set_xlabel("number of elements")
     ax.set_ylabel("relative tip error")

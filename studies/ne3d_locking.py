@@ -22,8 +22,16 @@ from ._io import save_figure, write_tables
 
 NAME = "ne3d_locking"
 TITLE = "Poisson locking of the spatial elements in 3D bending, and its removal (NE-3D-EAS)"
-COLUMNS = ("element", "n_elements", "load_direction", "tip_displacement", "reference", "rel_error", "n_coordinates",
-           "solve_s")
+COLUMNS = (
+    "element",
+    "n_elements",
+    "load_direction",
+    "tip_displacement",
+    "reference",
+    "rel_error",
+    "n_coordinates",
+    "solve_s",
+)
 ELEMENTS = ("omsh3d", "ne3d", "ne3d_eas", "shen")
 MESHES = (5, 10, 20, 40)
 L, H, W, E, NU, F = 1.0, 0.01, 0.01, 2e11, 0.3, 10.0
@@ -53,9 +61,18 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                 sol = ac.solve_static(m, ac.Newton())
                 d = sol.tip()["displacement"]
                 tip = d[1] if direction == "-Y" else d[2]
-                rows.append({"element": element, "n_elements": n, "load_direction": direction, "tip_displacement": tip,
-                             "reference": ref, "rel_error": abs(tip - ref) / abs(ref),
-                             "n_coordinates": m.dofs.n_dofs, "solve_s": sol.solve_s})
+                rows.append(
+                    {
+                        "element": element,
+                        "n_elements": n,
+                        "load_direction": direction,
+                        "tip_displacement": tip,
+                        "reference": ref,
+                        "rel_error": abs(tip - ref) / abs(ref),
+                        "n_coordinates": m.dofs.n_dofs,
+                        "solve_s": sol.solve_s,
+                    }
+                )
                 bar.advance(f"{element} n={n} {direction}")
     return {"rows": rows, "meshes": meshes}
 
@@ -71,10 +88,17 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     for i, el in enumerate(ELEMENTS):
         for direction, style in (("-Y", "-"), ("-Z", "--")):
             sel = [r for r in rows if r["element"] == el and r["load_direction"] == direction]
-            axes[0].loglog([r["n_elements"] for r in sel], [r["rel_error"] for r in sel], style, marker="o",
-                           color=f"C{i}", label=f"{ac.get_element(el).label}, load {direction}")
-            axes[1].loglog([r["n_coordinates"] for r in sel], [r["rel_error"] for r in sel], style, marker="o",
-                           color=f"C{i}")
+            axes[0].loglog(
+                [r["n_elements"] for r in sel],
+                [r["rel_error"] for r in sel],
+                style,
+                marker="o",
+                color=f"C{i}",
+                label=f"{ac.get_element(el).label}, load {direction}",
+            )
+            axes[1].loglog(
+                [r["n_coordinates"] for r in sel], [r["rel_error"] for r in sel], style, marker="o", color=f"C{i}"
+            )
     for ax in axes:
         ax.axhline(1e-3, color="r", ls=":", lw=1)
         ax.set_ylabel("relative error against the unlocked tip deflection")

@@ -53,9 +53,19 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                 sol = ac.solve_static(m, ac.Newton(), steps=5)
                 d = sol.tip()["displacement"]
                 b = math.radians(beta)
-                rows.append({"element": element, "load_N": load, "beta_deg": beta, "tip_ux": d[0], "tip_uy": d[1],
-                             "tip_uz": d[2], "linear_uy": -load * math.cos(b) * L**3 / (3 * EIz),
-                             "linear_uz": load * math.sin(b) * L**3 / (3 * EIy), "iterations": sol.iterations})
+                rows.append(
+                    {
+                        "element": element,
+                        "load_N": load,
+                        "beta_deg": beta,
+                        "tip_ux": d[0],
+                        "tip_uy": d[1],
+                        "tip_uz": d[2],
+                        "linear_uy": -load * math.cos(b) * L**3 / (3 * EIz),
+                        "linear_uz": load * math.sin(b) * L**3 / (3 * EIy),
+                        "iterations": sol.iterations,
+                    }
+                )
                 bar.advance(f"{element} {load} N beta={beta}")
     return {"rows": rows}
 

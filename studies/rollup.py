@@ -48,9 +48,19 @@ def roll(element: str, n: int, ks=KS) -> tuple[list[dict], list[np.ndarray], flo
         tip = sol.tip()
         ux, uy, _ = ac.analytic.circular_arc_tip(2 * math.pi * k)
         d = tip["displacement"]
-        rows.append({"element": element, "n_elements": n, "k": k, "tip_ux": d[0], "tip_uy": d[1],
-                     "tip_rotation": tip["rotation"], "ref_ux": ux * L, "ref_uy": uy * L,
-                     "error": math.hypot(d[0] - ux * L, d[1] - uy * L) / L})
+        rows.append(
+            {
+                "element": element,
+                "n_elements": n,
+                "k": k,
+                "tip_ux": d[0],
+                "tip_uy": d[1],
+                "tip_rotation": tip["rotation"],
+                "ref_ux": ux * L,
+                "ref_uy": uy * L,
+                "error": math.hypot(d[0] - ux * L, d[1] - uy * L) / L,
+            }
+        )
         shapes.append(sol.q)
     cpu = time.process_time() - t0
     for r in rows:
@@ -91,8 +101,14 @@ def save(results: dict, out_dir: Path) -> list[Path]:
                 continue
             q = results["shapes"][(el, n_show)][i]
             pts = np.array([m.point(q, x)[0] for x in xs])
-            ax.plot(pts[:, 0], pts[:, 1], ["-", "--"][j], color=f"C{shown[0] + 2 * j}", lw=1.5,
-                    label=f"{ac.get_element(el).label}, k={k:g}")
+            ax.plot(
+                pts[:, 0],
+                pts[:, 1],
+                ["-", "--"][j],
+                color=f"C{shown[0] + 2 * j}",
+                lw=1.5,
+                label=f"{ac.get_element(el).label}, k={k:g}",
+            )
             radius = L / (2 * math.pi * k)
             t = np.linspace(0, 2 * math.pi * k, 200)
             ax.plot(radius * np.sin(t), radius * (1 - np.cos(t)), "k:", lw=0.8)
@@ -102,8 +118,13 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     ax = axes[1]
     for i, el in enumerate(ELEMENTS):
         sel = [r for r in rows if r["element"] == el and abs(r["k"] - 1.0) < 1e-9]
-        ax.loglog([r["n_elements"] for r in sel], [max(r["error"], 1e-9) for r in sel], "o-", color=f"C{i}",
-                  label=ac.get_element(el).label)
+        ax.loglog(
+            [r["n_elements"] for r in sel],
+            [max(r["error"], 1e-9) for r in sel],
+            "o-",
+            color=f"C{i}",
+            label=ac.get_element(el).label,
+        )
     ax.axhline(1e-3, color="r", ls="--", lw=1, label="1e-3 L")
     ax.set_xlabel("number of elements")
     ax.set_ylabel("tip error / L at k = 1 (full circle)")

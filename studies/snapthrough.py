@@ -48,16 +48,30 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
         "load_newton": ac.LoadControl(steps=20, corrector=ac.Newton()),
         "load_ipopt": ac.LoadControl(steps=20, corrector=ac.Ipopt()),
     }
-    paths = {name: ac.continue_path(model, m, lam_end=1.0, x0=start.x, progress=progress)
-             for name, m in methods.items()}
+    paths = {
+        name: ac.continue_path(model, m, lam_end=1.0, x0=start.x, progress=progress) for name, m in methods.items()
+    }
     rows = []
     for name, path in paths.items():
         for r in path.table(L / 2):
-            rows.append({"method": name, "lambda": r["lambda"], "load_N": r["lambda"] * LOAD, "tip_ux": r["tip_ux"],
-                         "tip_uy": r["tip_uy"], "stable": r["stable"]})
+            rows.append(
+                {
+                    "method": name,
+                    "lambda": r["lambda"],
+                    "load_N": r["lambda"] * LOAD,
+                    "tip_ux": r["tip_ux"],
+                    "tip_uy": r["tip_uy"],
+                    "stable": r["stable"],
+                }
+            )
     summary = {
-        name: {"status": p.status.value, "detail": p.detail, "points": len(p.points), "solve_s": p.solve_s,
-               "events": [{"kind": e.kind.value, "lambda": e.lam, "after_point": e.index} for e in p.events]}
+        name: {
+            "status": p.status.value,
+            "detail": p.detail,
+            "points": len(p.points),
+            "solve_s": p.solve_s,
+            "events": [{"kind": e.kind.value, "lambda": e.lam, "after_point": e.index} for e in p.events],
+        }
         for name, p in paths.items()
     }
     summary["arch_rise_m"] = start.point(L / 2)["displacement"][1]
@@ -72,8 +86,12 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 5.5))
     rows = results["rows"]
-    styles = {"arclength": ("C0", "-", 2.5), "arclength_secant": ("C1", "--", 1.5),
-              "load_newton": ("C3", "", 0), "load_ipopt": ("C2", "", 0)}
+    styles = {
+        "arclength": ("C0", "-", 2.5),
+        "arclength_secant": ("C1", "--", 1.5),
+        "load_newton": ("C3", "", 0),
+        "load_ipopt": ("C2", "", 0),
+    }
     for name, (color, ls, lw) in styles.items():
         sel = [r for r in rows if r["method"] == name]
         w = [-r["tip_uy"] * 1e3 for r in sel]
@@ -91,8 +109,9 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     ax.set_xlabel("downward deflection of the centre (mm)")
     ax.set_ylabel("central load (N)")
     ax.set_title("snap-through: x = unstable; load control cannot follow the falling branch")
-    notes = [f"{k}: {v['status']}, events {[ev['kind'] for ev in v['events']]}" for k, v in s.items()
-             if isinstance(v, dict)]
+    notes = [
+        f"{k}: {v['status']}, events {[ev['kind'] for ev in v['events']]}" for k, v in s.items() if isinstance(v, dict)
+    ]
     ax.text(0.02, 0.02, "\n".join(notes), transform=ax.transAxes, fontsize=7, va="bottom")
     ax.legend(fontsize=8, loc="upper left")
     paths.append(save_figure(fig, out_dir / f"{NAME}.png"))

@@ -50,12 +50,26 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
         k = min(len(pos), len(ref))
         diff = np.linalg.norm(pos[:k, :2] - ref[:k], axis=1)
         for i in range(k):
-            rows.append({"element": element, "nu": nu, "t": float(tr.t[i]), "tip_x": pos[i, 0], "tip_y": pos[i, 1],
-                         "tip_z": pos[i, 2], "planar_tip_x": ref[i, 0], "planar_tip_y": ref[i, 1],
-                         "difference": float(diff[i])})
-        summary[f"{element}, nu={nu}"] = {"status": tr.status.value, "max_difference_m": float(diff.max()),
-                                         "max_abs_tip_z_m": float(np.max(np.abs(pos[:, 2]))), "wall_s": tr.wall_s,
-                                         "planar_wall_s": planar[nu].wall_s}
+            rows.append(
+                {
+                    "element": element,
+                    "nu": nu,
+                    "t": float(tr.t[i]),
+                    "tip_x": pos[i, 0],
+                    "tip_y": pos[i, 1],
+                    "tip_z": pos[i, 2],
+                    "planar_tip_x": ref[i, 0],
+                    "planar_tip_y": ref[i, 1],
+                    "difference": float(diff[i]),
+                }
+            )
+        summary[f"{element}, nu={nu}"] = {
+            "status": tr.status.value,
+            "max_difference_m": float(diff.max()),
+            "max_abs_tip_z_m": float(np.max(np.abs(pos[:, 2]))),
+            "wall_s": tr.wall_s,
+            "planar_wall_s": planar[nu].wall_s,
+        }
         bar.advance(f"{element} nu={nu}")
     return {"rows": rows, "summary": summary}
 

@@ -88,26 +88,36 @@ def linear_without_stiffening(t_end: float, dt: float = 1e-3, n_modes: int = 4) 
 
 def run(fast: bool = False, progress: bool | None = None) -> dict:
     t_end = 4.0 if fast else 30.0
-    cases = (("cable", 10, 1e-2), ("cable5", 5, 1e-2)) if fast else (("cable", 10, 5e-3), ("cable5", 10, 5e-3),
-                                                                      ("ne", 10, 5e-3))
+    cases = (
+        (("cable", 10, 1e-2), ("cable5", 5, 1e-2))
+        if fast
+        else (("cable", 10, 5e-3), ("cable5", 10, 5e-3), ("ne", 10, 5e-3))
+    )
     trajs, rows, summary = {}, [], {}
     bar = Progress(len(cases), "spin-up (prescribed)", progress)
     for element, n, dt in cases:
-        tr = simulate(build(element, n), GeneralizedAlpha(0.8), t_end=t_end, dt=dt,
-                      store_every=max(1, int(round(0.05 / dt))))
+        tr = simulate(
+            build(element, n), GeneralizedAlpha(0.8), t_end=t_end, dt=dt, store_every=max(1, int(round(0.05 / dt)))
+        )
         defl = hub_frame_deflection(tr)
         trajs[element] = (tr, defl)
         for r, dfl in zip(tr.rows(), defl, strict=True):
             rows.append({"element": element, **r, "tip_deflection": float(dfl)})
-        summary[element] = {"status": tr.status.value, "n_elements": n, "dt": dt, "wall_s": tr.wall_s,
-                            "max_abs_tip_deflection_m": float(np.max(np.abs(defl))),
-                            "final_tip_deflection_m": float(defl[-1])}
+        summary[element] = {
+            "status": tr.status.value,
+            "n_elements": n,
+            "dt": dt,
+            "wall_s": tr.wall_s,
+            "max_abs_tip_deflection_m": float(np.max(np.abs(defl))),
+            "final_tip_deflection_m": float(defl[-1]),
+        }
         bar.advance(element)
     ts, lin = linear_without_stiffening(t_end)
     keep = slice(None, None, 50)
     summary["linear_without_stiffening"] = {
         "max_abs_tip_deflection_m": float(np.nanmax(np.abs(lin))),
-        "diverges": bool(not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 10 * L)}
+        "diverges": bool(not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 10 * L),
+    }
     for t, dfl in zip(ts[keep], lin[keep], strict=True):
         rows.append({"element": "linear_no_stiffening", "t": float(t), "tip_deflection": float(dfl)})
     return {"rows": rows, "summary": summary, "trajs": trajs, "linear": (ts, lin)}

@@ -38,9 +38,15 @@ from ._io import save_figure, write_tables
 NAME = "stability"
 TITLE = "Where integrators fail: largest stable step against omega_max (pendulum, spin-up)"
 COLUMNS = ("problem", "element", "integrator", "dt", "h_omega_max", "status", "reason", "energy_drift", "tip_error")
-INTEGRATORS = (("generalized_alpha(0.8)", GeneralizedAlpha(0.8)), ("generalized_alpha(1.0)", GeneralizedAlpha(1.0)),
-               ("hht(0.1)", HHT(0.1)), ("newmark", Newmark()), ("bdf2", BDF2()), ("radau_iia", RadauIIA()),
-               ("rk4", RK4()))
+INTEGRATORS = (
+    ("generalized_alpha(0.8)", GeneralizedAlpha(0.8)),
+    ("generalized_alpha(1.0)", GeneralizedAlpha(1.0)),
+    ("hht(0.1)", HHT(0.1)),
+    ("newmark", Newmark()),
+    ("bdf2", BDF2()),
+    ("radau_iia", RadauIIA()),
+    ("rk4", RK4()),
+)
 PROBLEMS = {"pendulum": (pendulum.build, 0.5), "spinup": (spinup.build, 0.1)}
 
 
@@ -80,9 +86,19 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                 for k in range(10):
                     dt = h0 / 2**k
                     tr, drift, err, reason = _trial(model, system, integ, t_end, dt, ref)
-                    rows.append({"problem": pname, "element": element, "integrator": label, "dt": dt,
-                                 "h_omega_max": dt * w, "status": tr.status.value, "reason": reason or "ok",
-                                 "energy_drift": drift, "tip_error": err})
+                    rows.append(
+                        {
+                            "problem": pname,
+                            "element": element,
+                            "integrator": label,
+                            "dt": dt,
+                            "h_omega_max": dt * w,
+                            "status": tr.status.value,
+                            "reason": reason or "ok",
+                            "energy_drift": drift,
+                            "tip_error": err,
+                        }
+                    )
                     if not reason:
                         found = dt
                         break
@@ -101,8 +117,9 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS)
     paths.append(out_dir / f"{NAME}_summary.json")
-    paths[-1].write_text(json.dumps({"largest_stable_dt": results["best"], "omega_max": results["omega_max"]},
-                                    indent=2))
+    paths[-1].write_text(
+        json.dumps({"largest_stable_dt": results["best"], "omega_max": results["omega_max"]}, indent=2)
+    )
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()

@@ -25,8 +25,18 @@ ELEMENTS = ("omsh", "shen", "patsh", "ne")
 MESHES = (5, 10, 20, 50, 100)
 FAST_MESHES = (5, 10)
 PAPER_CSV = Path(__file__).parent / "data" / "paper_tables.csv"
-COLUMNS = ("case", "element", "n_elements", "tip_ux", "tip_uy", "paper_tip_uy", "abs_error", "iterations",
-           "build_s", "solve_s")
+COLUMNS = (
+    "case",
+    "element",
+    "n_elements",
+    "tip_ux",
+    "tip_uy",
+    "paper_tip_uy",
+    "abs_error",
+    "iterations",
+    "build_s",
+    "solve_s",
+)
 
 
 @dataclass(frozen=True)
@@ -35,7 +45,7 @@ class Case:
     table: str
     height: float
     width: float
-    force: float = 0.0   # tip force along -Y (N)
+    force: float = 0.0  # tip force along -Y (N)
     moment: float = 0.0  # tip moment M_z (N m)
     length: float = 1.0
     E: float = 2e11
@@ -60,8 +70,9 @@ def paper_values() -> dict[tuple[str, str, int], float]:
     return {(r["case"], r["element"], int(r["n_elements"])): float(r["tip_uy"]) for r in reader}
 
 
-def build_model(case: Case, element: str, n_elements: int, clamp: ac.ClampPreset = ac.ClampPreset.PAPER,
-                symmetry: bool = True) -> ac.Model:
+def build_model(
+    case: Case, element: str, n_elements: int, clamp: ac.ClampPreset = ac.ClampPreset.PAPER, symmetry: bool = True
+) -> ac.Model:
     el = ac.get_element(element)
     ks = ac.paper_shear_factor(case.nu)
     law = ac.Law.ISOTROPIC if el.dim == 3 else ac.Law.PLANE_STRESS
@@ -81,8 +92,8 @@ def build_model(case: Case, element: str, n_elements: int, clamp: ac.ClampPreset
 @dataclass
 class TableResults:
     case: Case
-    rows: list[dict] = field(default_factory=list)          # the paper's clamp
-    full_clamp: list[dict] = field(default_factory=list)    # every root coordinate fixed
+    rows: list[dict] = field(default_factory=list)  # the paper's clamp
+    full_clamp: list[dict] = field(default_factory=list)  # every root coordinate fixed
     histories: dict[int, dict[str, list[float]]] = field(default_factory=dict)  # NE: mesh -> solver -> uy
     kernel_build_s: dict[str, float] = field(default_factory=dict)
     total_s: float = 0.0
@@ -92,15 +103,27 @@ def _row(case: Case, element: str, n: int, sol: ac.StaticSolution, paper: dict) 
     tip = sol.tip()["displacement"]
     ref = paper.get((case.name, element, n), float("nan"))
     return {
-        "case": case.name, "element": element, "n_elements": n,
-        "tip_ux": tip[0], "tip_uy": tip[1], "paper_tip_uy": ref, "abs_error": abs(tip[1] - ref),
-        "iterations": sol.iterations, "build_s": sol.build_s, "solve_s": sol.solve_s,
+        "case": case.name,
+        "element": element,
+        "n_elements": n,
+        "tip_ux": tip[0],
+        "tip_uy": tip[1],
+        "paper_tip_uy": ref,
+        "abs_error": abs(tip[1] - ref),
+        "iterations": sol.iterations,
+        "build_s": sol.build_s,
+        "solve_s": sol.solve_s,
     }
 
 
-def run_table(case_name: str, fast: bool = False, progress: bool | None = None,
-              elements: tuple[str, ...] = ELEMENTS, meshes: tuple[int, ...] | None = None,
-              full_clamp: bool = True) -> TableResults:
+def run_table(
+    case_name: str,
+    fast: bool = False,
+    progress: bool | None = None,
+    elements: tuple[str, ...] = ELEMENTS,
+    meshes: tuple[int, ...] | None = None,
+    full_clamp: bool = True,
+) -> TableResults:
     case = CASES[case_name]
     meshes = meshes or (FAST_MESHES if fast else MESHES)
     paper = paper_values()
@@ -157,8 +180,11 @@ def save(res: TableResults, out_dir: Path, name: str) -> list[Path]:
         paths.append(out_dir / f"{name}_full_clamp.csv")
         write_csv(paths[-1], res.full_clamp, COLUMNS)
     summary = {
-        "case": asdict(res.case), "references": references(res.case), "kernel_build_s": res.kernel_build_s,
-        "total_s": res.total_s, "max_abs_error": max((r["abs_error"] for r in res.rows), default=None),
+        "case": asdict(res.case),
+        "references": references(res.case),
+        "kernel_build_s": res.kernel_build_s,
+        "total_s": res.total_s,
+        "max_abs_error": max((r["abs_error"] for r in res.rows), default=None),
         "ne_iteration_histories": {str(k): v for k, v in res.histories.items()},
     }
     paths.append(out_dir / f"{name}_summary.json")
@@ -179,12 +205,19 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
         rows = [r for r in res.rows if r["element"] == element]
         n = [r["n_elements"] for r in rows]
         ax.plot(n, [r["tip_uy"] for r in rows], "o-", color=color, label=f"{labels[element]} (ours, paper clamp)")
-        ax.plot(n, [r["paper_tip_uy"] for r in rows], "x", color=color, ms=10, mew=2,
-                label=f"{labels[element]} (paper)")
+        ax.plot(
+            n, [r["paper_tip_uy"] for r in rows], "x", color=color, ms=10, mew=2, label=f"{labels[element]} (paper)"
+        )
         full = [r for r in res.full_clamp if r["element"] == element]
         if full:
-            ax.plot([r["n_elements"] for r in full], [r["tip_uy"] for r in full], "s--", color=color, mfc="none",
-                    label=f"{labels[element]} (full clamp)")
+            ax.plot(
+                [r["n_elements"] for r in full],
+                [r["tip_uy"] for r in full],
+                "s--",
+                color=color,
+                mfc="none",
+                label=f"{labels[element]} (full clamp)",
+            )
         ax_err.loglog(n, [max(r["abs_error"], 1e-12) for r in rows], "o-", color=color, label=labels[element])
     for j, (lbl, val) in enumerate(references(case).items()):
         ax.axhline(val, color="k", ls=[":", "-.", "--"][j % 3], lw=1, label=f"{lbl}: {val:.8f}")
@@ -203,8 +236,15 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
         fig, ax = plt.subplots(figsize=(6.4, 4.5))
         for i, (n, hist) in enumerate(sorted(res.histories.items())):
             ax.plot(range(len(hist["ipopt"])), hist["ipopt"], "o-", color=f"C{i}", ms=3, label=f"IPOPT, {n} el.")
-            ax.plot(range(len(hist["newton"])), hist["newton"], "s--", color=f"C{i}", ms=3, mfc="none",
-                    label=f"Newton, {n} el.")
+            ax.plot(
+                range(len(hist["newton"])),
+                hist["newton"],
+                "s--",
+                color=f"C{i}",
+                ms=3,
+                mfc="none",
+                label=f"Newton, {n} el.",
+            )
         ref = references(case)
         ax.axhline(ref["paper reference"], color="k", ls=":", lw=1, label="paper's analytical value")
         ax.set_xlabel("solver iteration")

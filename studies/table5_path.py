@@ -51,14 +51,27 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
         for p, r in zip(path.points, path.table(), strict=True):
             q = model.full(p.x)
             top, bottom = (model.material_point(q, 0.0, s * h / 2) for s in (1, -1))
-            rows.append({"element": label, "lambda": r["lambda"], "tip_ux": r["tip_ux"], "tip_uy": r["tip_uy"],
-                         "tip_uz": r["tip_uz"], "tip_rotation": r["tip_rotation"],
-                         "root_height_change": float(top[1] - bottom[1] - h), "stable": r["stable"]})
+            rows.append(
+                {
+                    "element": label,
+                    "lambda": r["lambda"],
+                    "tip_ux": r["tip_ux"],
+                    "tip_uy": r["tip_uy"],
+                    "tip_uz": r["tip_uz"],
+                    "tip_rotation": r["tip_rotation"],
+                    "root_height_change": float(top[1] - bottom[1] - h),
+                    "stable": r["stable"],
+                }
+            )
         unstable = [r["lambda"] for r in rows if r["element"] == label and not r["stable"]]
-        summary[label] = {"status": path.status.value, "n_elements": n,
-                          "first_unstable_lambda": min(unstable, default=None),
-                          "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
-                          "tip_uy_end": rows[-1]["tip_uy"], "tip_uz_end": rows[-1]["tip_uz"]}
+        summary[label] = {
+            "status": path.status.value,
+            "n_elements": n,
+            "first_unstable_lambda": min(unstable, default=None),
+            "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
+            "tip_uy_end": rows[-1]["tip_uy"],
+            "tip_uz_end": rows[-1]["tip_uz"],
+        }
         bar.advance(label)
     return {"rows": rows, "summary": summary}
 
@@ -78,8 +91,9 @@ def save(results: dict, out_dir: Path) -> list[Path]:
         stable = np.array([r["stable"] for r in sel])
         style = "--" if "3d" in label else "-"
         axes[0].plot(lam, [-r["tip_uy"] for r in sel], style, color=f"C{i}", label=label)
-        axes[0].plot(lam[~stable], [-r["tip_uy"] for r, s in zip(sel, stable, strict=True) if not s], "x",
-                     color=f"C{i}")
+        axes[0].plot(
+            lam[~stable], [-r["tip_uy"] for r, s in zip(sel, stable, strict=True) if not s], "x", color=f"C{i}"
+        )
         axes[1].plot(lam, [np.degrees(-r["tip_rotation"]) for r in sel], style, color=f"C{i}", label=label)
         if "3d" in label:
             axes[1].plot(lam, [r["tip_uz"] * 100 for r in sel], ":", color=f"C{i}", label=f"{label}: tip z (cm)")

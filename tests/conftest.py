@@ -21,5 +21,6 @@ def run_cli(*args, timeout: float = 300):
     import subprocess
     import sys
 
-    return subprocess.run([sys.executable, "-m", "ancf_casadi.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "ancf_casadi.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout
+    )

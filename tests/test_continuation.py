@@ -37,11 +37,11 @@ def test_arc_length_passes_the_limit_point_and_returns_to_the_stable_branch(snap
     limit = [e for e in path.events if e.kind.value == "limit_point"]
     assert limit, "no limit point detected"
     k = int(np.argmax(lam[: limit[0].index + 2]))
-    assert stable[0] and not stable[k + 2]               # stable before, unstable after the limit point
-    assert lam[k + 1:].min() < 0.95 * lam[k]              # the load falls by more than 5 % past it
-    assert lam[-1] == pytest.approx(1.0) and stable[-1]   # and the path comes back to a stable branch
+    assert stable[0] and not stable[k + 2]  # stable before, unstable after the limit point
+    assert lam[k + 1 :].min() < 0.95 * lam[k]  # the load falls by more than 5 % past it
+    assert lam[-1] == pytest.approx(1.0) and stable[-1]  # and the path comes back to a stable branch
     uy = [r["tip_uy"] for r in path.table(0.5)]
-    assert uy[0] > 0 > uy[-1]                              # snapped through: the arch is inverted
+    assert uy[0] > 0 > uy[-1]  # snapped through: the arch is inverted
 
 
 def test_load_control_jumps_at_the_limit_point(snap):
@@ -53,7 +53,7 @@ def test_load_control_jumps_at_the_limit_point(snap):
         jumps = [e for e in path.events if e.kind.value == "jump"]
         # the jump happens on the first load step past the limit point (found to the path's resolution)
         assert len(jumps) == 1 and jumps[0].lam > lam_limit > path.points[jumps[0].index].lam - 0.01
-        assert all(p.stable for p in path.points)   # it never sees the unstable branch
+        assert all(p.stable for p in path.points)  # it never sees the unstable branch
 
 
 def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
@@ -90,7 +90,7 @@ def test_assumed_strain_removes_most_of_the_large_rotation_locking():
 def test_rollup_closes_the_circle_and_the_moment_unwraps_past_pi():
     rows, _, _ = rollup.roll("cable5", 20, ks=(0.25, 0.5, 0.75, 1.0))
     by_k = {r["k"]: r for r in rows}
-    assert by_k[0.5]["error"] < 3e-4 and by_k[1.0]["error"] < 1e-3   # tip back at the clamp within 1e-3 L
+    assert by_k[0.5]["error"] < 3e-4 and by_k[1.0]["error"] < 1e-3  # tip back at the clamp within 1e-3 L
     assert by_k[0.75]["tip_rotation"] == pytest.approx(1.5 * math.pi, rel=1e-3)  # past pi: unwrapped
     assert by_k[1.0]["tip_rotation"] == pytest.approx(2.0 * math.pi, rel=1e-3)
 
@@ -150,7 +150,7 @@ def test_snapthrough_scene_with_preload_and_monitor(tmp_path):
         rows = list(csv.DictReader(fh))
     lam = np.array([float(r["lambda"]) for r in rows])
     uy = np.array([float(r["tip_uy"]) for r in rows])
-    assert uy[0] == pytest.approx(0.0138, abs=2e-4)            # the buckled arch left by the preload
+    assert uy[0] == pytest.approx(0.0138, abs=2e-4)  # the buckled arch left by the preload
     k = int(np.argmax(lam[:20]))
     assert lam[k:].min() < 0.95 * lam[k] and rows[k + 2]["stable"] == "false"
     assert lam[-1] == pytest.approx(1.0) and uy[-1] < 0 and rows[-1]["stable"] == "true"

@@ -38,12 +38,15 @@ def pendulum_reference(small_pendulum):
     return simulate(small_pendulum, RK4(), t_end=0.2, dt=5e-5).point_history()[-1]
 
 
-@pytest.mark.parametrize("integ", [GeneralizedAlpha(0.8), HHT(0.1), Newmark(), BDF2(), RadauIIA(), RK4()],
-                         ids=lambda i: i.name)
+@pytest.mark.parametrize(
+    "integ", [GeneralizedAlpha(0.8), HHT(0.1), Newmark(), BDF2(), RadauIIA(), RK4()], ids=lambda i: i.name
+)
 def test_measured_order_matches_the_declared_order(integ, small_pendulum, pendulum_reference):
     hs = {RK4: (4e-4, 2e-4), RadauIIA: (4e-3, 2e-3, 1e-3)}.get(type(integ), (1e-3, 5e-4, 2.5e-4))
-    errs = [np.linalg.norm(simulate(small_pendulum, integ, t_end=0.2, dt=h).point_history()[-1] - pendulum_reference)
-            for h in hs]
+    errs = [
+        np.linalg.norm(simulate(small_pendulum, integ, t_end=0.2, dt=h).point_history()[-1] - pendulum_reference)
+        for h in hs
+    ]
     order = math.log2(errs[-2] / errs[-1])
     assert order == pytest.approx(integ.order, abs=0.35 if integ.order == 2 else 0.6), errs  # 0.6: pre-asymptotic
 
@@ -93,8 +96,16 @@ def test_step_jacobian_matches_finite_differences(rng):
     res, dx, *_ = sys_.alpha_step(x1, *args)
     res, dx = np.asarray(res).ravel(), np.asarray(dx).ravel()
     d = 1e-8
-    J = np.column_stack([(np.asarray(sys_.alpha_step(x1 + d * e, *args)[0]).ravel()
-                          - np.asarray(sys_.alpha_step(x1 - d * e, *args)[0]).ravel()) / (2 * d) for e in np.eye(n)])
+    J = np.column_stack(
+        [
+            (
+                np.asarray(sys_.alpha_step(x1 + d * e, *args)[0]).ravel()
+                - np.asarray(sys_.alpha_step(x1 - d * e, *args)[0]).ravel()
+            )
+            / (2 * d)
+            for e in np.eye(n)
+        ]
+    )
     np.testing.assert_allclose(J @ dx, -res, rtol=1e-5, atol=1e-6 * np.abs(res).max())
 
 
@@ -137,7 +148,7 @@ def test_spinup_prescribed_bounded_with_stiffening_diverging_without():
     tr = simulate(m, GeneralizedAlpha(0.8), t_end=12.0, dt=2e-2)
     assert tr.ok
     defl = spinup_prescribed.hub_frame_deflection(tr)
-    assert 0.4 < np.max(np.abs(defl)) < 0.7   # Simo & Vu-Quoc: about 0.55 m near t = 6 s
+    assert 0.4 < np.max(np.abs(defl)) < 0.7  # Simo & Vu-Quoc: about 0.55 m near t = 6 s
     _, lin = spinup_prescribed.linear_without_stiffening(12.0, dt=2e-3)
     assert not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 100
 
@@ -166,12 +177,15 @@ def test_dynamic_scene_writes_the_trajectory(tmp_path):
     assert json.loads((tmp_path / "o" / "result.json").read_text())["status"] == "converged"
 
 
-@pytest.mark.parametrize(("old", "new", "key"), [
-    ('integrator = "generalized_alpha"', 'integrator = "euler"', "analysis.integrator"),
-    ("rho_inf = 0.8", "rho_inf = 1.5", "analysis.rho_inf"),
-    ("dt = 1.0e-3", "dt = -1.0", "analysis.dt"),
-    ("density = 7750.0", "", "material.density"),
-])
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [
+        ('integrator = "generalized_alpha"', 'integrator = "euler"', "analysis.integrator"),
+        ("rho_inf = 0.8", "rho_inf = 1.5", "analysis.rho_inf"),
+        ("dt = 1.0e-3", "dt = -1.0", "analysis.dt"),
+        ("density = 7750.0", "", "material.density"),
+    ],
+)
 def test_dynamic_scene_errors_name_the_key(old, new, key):
     import tomllib
 

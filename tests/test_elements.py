@@ -51,8 +51,11 @@ def test_nodal_interpolation(el):
     for node in range(el.nodes):
         for c, coord in enumerate(el.parsed):
             expr = s
-            for var, count, scale in ((xi, coord.derivative[0], 1 / L), (y, coord.derivative[1], 1),
-                                      (z, coord.derivative[2], 1)):
+            for var, count, scale in (
+                (xi, coord.derivative[0], 1 / L),
+                (y, coord.derivative[1], 1),
+                (z, coord.derivative[2], 1),
+            ):
                 for _ in range(count):
                     expr = ca.jacobian(expr, var) * scale
             f = ca.Function("f", [xi, y, z], [expr])
@@ -91,8 +94,7 @@ def test_shape_derivatives_match_finite_differences(el, rng):
     np.testing.assert_allclose(sx, (f(xi + d, y, z) - f(xi - d, y, z)) / (2 * d * L), rtol=1e-7, atol=1e-7)
     np.testing.assert_allclose(sy, (f(xi, y + d * h, z) - f(xi, y - d * h, z)) / (2 * d * h), rtol=1e-6, atol=1e-7)
     if el.dim == 3:
-        np.testing.assert_allclose(sz, (f(xi, y, z + d * w) - f(xi, y, z - d * w)) / (2 * d * w), rtol=1e-6,
-                                   atol=1e-7)
+        np.testing.assert_allclose(sz, (f(xi, y, z + d * w) - f(xi, y, z - d * w)) / (2 * d * w), rtol=1e-6, atol=1e-7)
 
 
 @pytest.mark.parametrize("el", ALL_ELEMENTS, ids=lambda e: e.name)
@@ -129,13 +131,24 @@ def test_tangent_symmetric_and_gradient_matches_finite_differences(el, rng):
     _, g = k.gradient(u, GEOM, MAT)
     g = np.array(g).ravel()
     d = 1e-6
-    fd = np.array([(float(k.energy(u + d * e, GEOM, MAT)) - float(k.energy(u - d * e, GEOM, MAT))) / (2 * d)
-                   for e in np.eye(el.n_dofs)])
+    fd = np.array(
+        [
+            (float(k.energy(u + d * e, GEOM, MAT)) - float(k.energy(u - d * e, GEOM, MAT))) / (2 * d)
+            for e in np.eye(el.n_dofs)
+        ]
+    )
     np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-6 * np.abs(g).max())
     # and the Hessian against differences of the gradient
-    fdH = np.column_stack([(np.array(k.gradient(u + d * e, GEOM, MAT)[1]).ravel()
-                            - np.array(k.gradient(u - d * e, GEOM, MAT)[1]).ravel()) / (2 * d)
-                           for e in np.eye(el.n_dofs)])
+    fdH = np.column_stack(
+        [
+            (
+                np.array(k.gradient(u + d * e, GEOM, MAT)[1]).ravel()
+                - np.array(k.gradient(u - d * e, GEOM, MAT)[1]).ravel()
+            )
+            / (2 * d)
+            for e in np.eye(el.n_dofs)
+        ]
+    )
     np.testing.assert_allclose(H, fdH, rtol=1e-5, atol=1e-5 * np.abs(H).max())
 
 

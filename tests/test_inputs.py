@@ -25,36 +25,56 @@ def _beam(**kw):
     return ac.Beam(**args)
 
 
-@pytest.mark.parametrize(("kwargs", "param"), [
-    ({"nu": 0.5}, "nu"), ({"nu": 0.7}, "nu"), ({"E": 0.0}, "E"), ({"E": -2e11}, "E"), ({"E": math.nan}, "E"),
-    ({"nu": math.nan}, "nu"), ({"density": -1.0}, "density"), ({"shear_factor": 0.0}, "shear_factor"),
-    ({"law": "rubber"}, "law"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "param"),
+    [
+        ({"nu": 0.5}, "nu"),
+        ({"nu": 0.7}, "nu"),
+        ({"E": 0.0}, "E"),
+        ({"E": -2e11}, "E"),
+        ({"E": math.nan}, "E"),
+        ({"nu": math.nan}, "nu"),
+        ({"density": -1.0}, "density"),
+        ({"shear_factor": 0.0}, "shear_factor"),
+        ({"law": "rubber"}, "law"),
+    ],
+)
 def test_material_errors_name_the_parameter(kwargs, param, no_graphs):
     args = {"law": "plane_stress", "E": 2e11, "nu": 0.3} | kwargs
     with pytest.raises(ValueError, match=rf"^{param}:"):
         ac.Material(**args)
 
 
-@pytest.mark.parametrize(("kwargs", "param"), [
-    ({"n_elements": 0}, "n_elements"), ({"n_elements": 2.5}, "n_elements"), ({"n_elements": -3}, "n_elements"),
-    ({"height": 0.0}, "height"), ({"width": -0.01}, "width"), ({"length": math.inf}, "length"),
-    ({"length": math.nan}, "length"), ({"element": "timoshenko"}, "element"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "param"),
+    [
+        ({"n_elements": 0}, "n_elements"),
+        ({"n_elements": 2.5}, "n_elements"),
+        ({"n_elements": -3}, "n_elements"),
+        ({"height": 0.0}, "height"),
+        ({"width": -0.01}, "width"),
+        ({"length": math.inf}, "length"),
+        ({"length": math.nan}, "length"),
+        ({"element": "timoshenko"}, "element"),
+    ],
+)
 def test_beam_errors_name_the_parameter(kwargs, param, no_graphs):
     with pytest.raises(ValueError, match=rf"^{param}:"):
         _beam(**kwargs)
 
 
-@pytest.mark.parametrize(("load", "param"), [
-    (ac.PointForce(1.5, (0.0, -10.0)), "at"),
-    (ac.PointForce(-0.1, (0.0, -10.0)), "at"),
-    (ac.PointForce(1.0, (0.0, -10.0, 0.0)), "value"),
-    (ac.PointForce(1.0, (0.0, math.nan)), "value"),
-    (ac.PointMoment(2.0, -10.0), "at"),
-    (ac.PointMoment(1.0, (0.0, 0.0, -10.0)), "value"),
-    (ac.Gravity((0.0, -9.81, 0.0)), "value"),
-])
+@pytest.mark.parametrize(
+    ("load", "param"),
+    [
+        (ac.PointForce(1.5, (0.0, -10.0)), "at"),
+        (ac.PointForce(-0.1, (0.0, -10.0)), "at"),
+        (ac.PointForce(1.0, (0.0, -10.0, 0.0)), "value"),
+        (ac.PointForce(1.0, (0.0, math.nan)), "value"),
+        (ac.PointMoment(2.0, -10.0), "at"),
+        (ac.PointMoment(1.0, (0.0, 0.0, -10.0)), "value"),
+        (ac.Gravity((0.0, -9.81, 0.0)), "value"),
+    ],
+)
 def test_load_errors_name_the_parameter(load, param, no_graphs):
     mat = ac.plane_stress(2e11, 0.3, density=7800.0)
     with pytest.raises(ValueError, match=rf"^{param}:"):

@@ -21,10 +21,24 @@ def test_spatial_beam_loaded_in_its_plane_equals_the_planar_model_when_nu_is_zer
     ks = ac.paper_shear_factor(0.0)
     for load2, load3 in (((0.0, -10.0), (0.0, -10.0, 0.0)), (-10.0, (0.0, 0.0, -10.0))):
         cls = ac.PointForce if isinstance(load2, tuple) else ac.PointMoment
-        a = ac.solve_static(ac.Model(ac.Beam(planar, 1.0, 0.01, 0.02, 5), ac.plane_stress(2e11, 0.0, shear_factor=ks),
-                                     [ac.Clamp(0.0)], [cls(1.0, load2)]), ac.Newton())
-        b = ac.solve_static(ac.Model(ac.Beam(spatial, 1.0, 0.01, 0.02, 5), ac.isotropic(2e11, 0.0, shear_factor=ks),
-                                     [ac.Clamp(0.0)], [cls(1.0, load3)]), ac.Newton())
+        a = ac.solve_static(
+            ac.Model(
+                ac.Beam(planar, 1.0, 0.01, 0.02, 5),
+                ac.plane_stress(2e11, 0.0, shear_factor=ks),
+                [ac.Clamp(0.0)],
+                [cls(1.0, load2)],
+            ),
+            ac.Newton(),
+        )
+        b = ac.solve_static(
+            ac.Model(
+                ac.Beam(spatial, 1.0, 0.01, 0.02, 5),
+                ac.isotropic(2e11, 0.0, shear_factor=ks),
+                [ac.Clamp(0.0)],
+                [cls(1.0, load3)],
+            ),
+            ac.Newton(),
+        )
         ta, tb = a.tip()["displacement"], b.tip()["displacement"]
         np.testing.assert_allclose(tb[:2], ta, rtol=1e-6, atol=1e-10)  # Newton tolerance
         assert abs(tb[2]) < 1e-14
@@ -34,8 +48,15 @@ def test_where_planar_equivalence_cannot_hold():
     """With nu = 0.3, plane stress (free width) and ne3d (whose width strain cannot vary through the height)
     differ by the 3D Poisson locking: about 9 %."""
     ks = ac.paper_shear_factor(0.3)
-    a = ac.solve_static(ac.Model(ac.Beam("ne", 1.0, 0.01, 0.01, 10), ac.plane_stress(2e11, 0.3, shear_factor=ks),
-                                 [ac.Clamp(0.0, "paper")], [ac.PointForce(1.0, (0.0, -10.0))]), ac.Newton())
+    a = ac.solve_static(
+        ac.Model(
+            ac.Beam("ne", 1.0, 0.01, 0.01, 10),
+            ac.plane_stress(2e11, 0.3, shear_factor=ks),
+            [ac.Clamp(0.0, "paper")],
+            [ac.PointForce(1.0, (0.0, -10.0))],
+        ),
+        ac.Newton(),
+    )
     b = ac.solve_static(ne3d_locking.model("ne3d", 10, "-Y"), ac.Newton())
     ratio = b.tip()["displacement"][1] / a.tip()["displacement"][1]
     assert 0.89 < ratio < 0.93
@@ -114,8 +135,12 @@ def test_spherical_joint_and_spatial_moment_eq22():
     potential: the two agree at small rotation (Newton), and the joint keeps the root in place."""
     tips = []
     for form in ("eq22", "rotation"):
-        m = ac.Model(ac.Beam("ne3d_eas", 1.0, 0.01, 0.01, 4), ac.isotropic(2e11, 0.3),
-                     [ac.Clamp(0.0, "paper")], [ac.PointMoment(1.0, (0.0, 0.0, -10.0), form)])
+        m = ac.Model(
+            ac.Beam("ne3d_eas", 1.0, 0.01, 0.01, 4),
+            ac.isotropic(2e11, 0.3),
+            [ac.Clamp(0.0, "paper")],
+            [ac.PointMoment(1.0, (0.0, 0.0, -10.0), form)],
+        )
         sol = ac.solve_static(m, ac.Newton())
         tips.append(sol.tip()["displacement"])
         assert np.allclose(sol.point(0.0)["displacement"], 0.0)

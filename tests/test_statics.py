@@ -48,9 +48,16 @@ def test_tangent_is_jacobian_of_residual(rng):
     x = 1e-3 * rng.normal(size=model.n_free)
     K = np.array(ca.densify(f.tangent(x, 1.0, model.mat)))
     d = 1e-7
-    fd = np.column_stack([(np.array(f.residual(x + d * e, 1.0, model.mat)).ravel()
-                           - np.array(f.residual(x - d * e, 1.0, model.mat)).ravel()) / (2 * d)
-                          for e in np.eye(model.n_free)])
+    fd = np.column_stack(
+        [
+            (
+                np.array(f.residual(x + d * e, 1.0, model.mat)).ravel()
+                - np.array(f.residual(x - d * e, 1.0, model.mat)).ravel()
+            )
+            / (2 * d)
+            for e in np.eye(model.n_free)
+        ]
+    )
     np.testing.assert_allclose(K, fd, rtol=1e-5, atol=1e-5 * np.abs(K).max())
 
 
@@ -66,8 +73,10 @@ def test_ipopt_and_newton_agree():
 def test_ne_and_patsh_identical_under_equivalent_constraints():
     """Same polynomial space: fully clamped, NE (r_Y+- fixed) and Pat-Sh (r_Y, r_YY fixed) coincide."""
     for case in ("slender_force", "thick_force"):
-        tips = [ac.solve_static(build_model(CASES[case], e, 5, ac.ClampPreset.FULL)).tip()["position"]
-                for e in ("ne", "patsh")]
+        tips = [
+            ac.solve_static(build_model(CASES[case], e, 5, ac.ClampPreset.FULL)).tip()["position"]
+            for e in ("ne", "patsh")
+        ]
         np.testing.assert_allclose(tips[0], tips[1], atol=1e-10)
 
 
@@ -78,8 +87,8 @@ def test_ne_and_patsh_energies_map_onto_each_other(rng):
     h = geom[1]
     u_ne = 0.02 * rng.normal(size=16).reshape(2, 4, 2)  # node, coordinate, component
     u_ps = u_ne.copy()
-    u_ps[:, 2] = (u_ne[:, 2] + u_ne[:, 3]) / 2           # r_Y = mean of corners (reference (0,1) maps to (0,1))
-    u_ps[:, 3] = (u_ne[:, 3] - u_ne[:, 2]) / h           # r_YY = difference / h
+    u_ps[:, 2] = (u_ne[:, 2] + u_ne[:, 3]) / 2  # r_Y = mean of corners (reference (0,1) maps to (0,1))
+    u_ps[:, 3] = (u_ne[:, 3] - u_ne[:, 2]) / h  # r_YY = difference / h
     a = float(ne.energy(u_ne.ravel(), geom, mat))
     b = float(ps.energy(u_ps.ravel(), geom, mat))
     assert abs(a - b) <= 1e-10 * a
@@ -164,8 +173,7 @@ def test_tip_moment_bends_into_circular_arc_with_mesh_convergence():
     for n in (20, 40):
         beam = ac.Beam("ne", 1.0, 0.01, 0.01, n)
         EI = 2e11 * beam.second_moment
-        model = ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0, "paper")],
-                         [ac.PointMoment(1.0, k * EI)])
+        model = ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0, "paper")], [ac.PointMoment(1.0, k * EI)])
         tip = ac.solve_static(model, ac.Newton(), steps=4).tip()
         errors.append(np.hypot(tip["displacement"][0] - ux, tip["displacement"][1] - uy))
     assert errors[1] < 1e-4

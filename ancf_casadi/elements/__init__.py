@@ -30,6 +30,17 @@ def get_element(name: str | Element) -> Element:
 
 
 __all__ = [
-    "CABLE", "CABLE5", "ELEMENTS", "Element", "get_element", "NE", "NE3D", "NE3D_EAS", "NE_ANS", "OMSH", "OMSH3D",
-    "PATSH", "SHEN",
+    "CABLE",
+    "CABLE5",
+    "ELEMENTS",
+    "Element",
+    "get_element",
+    "NE",
+    "NE3D",
+    "NE3D_EAS",
+    "NE_ANS",
+    "OMSH",
+    "OMSH3D",
+    "PATSH",
+    "SHEN",
 ]

@@ -17,6 +17,10 @@ NE3D_EAS = replace(
     name="ne3d_eas",
     label="NE-3D-EAS",
     description="spatial NE with 4 condensed enhanced strains (anticlastic eps_z(Y), eps_y(Z)): no Poisson locking",
-    element_energy=enhanced_strain(EnhancedMode("eps_z", "Y", 0), EnhancedMode("eps_z", "Y", 1),
-                                   EnhancedMode("eps_y", "Z", 0), EnhancedMode("eps_y", "Z", 1)),
+    element_energy=enhanced_strain(
+        EnhancedMode("eps_z", "Y", 0),
+        EnhancedMode("eps_z", "Y", 1),
+        EnhancedMode("eps_y", "Z", 0),
+        EnhancedMode("eps_y", "Z", 1),
+    ),
 )

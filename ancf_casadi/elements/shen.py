@@ -24,8 +24,7 @@ SHEN = Element(
     coordinates=("r", "r_X", "r_Y", "r_Z", "r_YY", "r_YZ", "r_ZZ"),
     shape=_shape,
     quadrature=(5, 5, 5),
-    paper_clamp_free=("r_YY.x", "r_YY.y", "r_YY.z", "r_YZ.x", "r_YZ.y", "r_YZ.z",
-                      "r_ZZ.x", "r_ZZ.y", "r_ZZ.z"),
+    paper_clamp_free=("r_YY.x", "r_YY.y", "r_YY.z", "r_YZ.x", "r_YZ.y", "r_YZ.z", "r_ZZ.x", "r_ZZ.y", "r_ZZ.z"),
     label="Shen",
     description="Shen's spatial higher-order beam (complete quadratic section); the paper's 3D comparison",
 )

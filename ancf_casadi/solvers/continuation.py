@@ -96,7 +96,7 @@ class PathPoint:
 @dataclass(frozen=True)
 class Event:
     kind: EventKind
-    index: int   # the point after which it happens
+    index: int  # the point after which it happens
     lam: float
 
 
@@ -126,8 +126,16 @@ class PathSolution:
             q = m.full(p.x)
             pos, _ = m.point(q, x)
             u = [*(pos - ref), 0.0, 0.0][:3]
-            rows.append({"lambda": p.lam, "tip_ux": u[0], "tip_uy": u[1], "tip_uz": u[2] if m.beam.dim == 3 else 0.0,
-                         "tip_rotation": m.rotation(q, x), "stable": p.stable})
+            rows.append(
+                {
+                    "lambda": p.lam,
+                    "tip_ux": u[0],
+                    "tip_uy": u[1],
+                    "tip_uz": u[2] if m.beam.dim == 3 else 0.0,
+                    "tip_rotation": m.rotation(q, x),
+                    "stable": p.stable,
+                }
+            )
         return rows
 
 
@@ -189,8 +197,15 @@ def _arc_correct(tools: _Tools, opt: ArcLength, z, lam, tz, tl, w):
     return None
 
 
-def continue_path(model, method: ArcLength | LoadControl | None = None, lam_end: float = 1.0, x0=None,
-                  lam0: float = 0.0, progress: bool | None = None, stop=None) -> PathSolution:
+def continue_path(
+    model,
+    method: ArcLength | LoadControl | None = None,
+    lam_end: float = 1.0,
+    x0=None,
+    lam0: float = 0.0,
+    progress: bool | None = None,
+    stop=None,
+) -> PathSolution:
     """Trace the equilibrium path of ``model`` from ``(x0, lam0)`` (default: the unloaded reference) until
     the load factor reaches ``lam_end``.  ``stop(point) -> bool`` may end the path earlier (it is then
     converged).  Returns a :class:`PathSolution`; a path that cannot go on keeps what it computed and says
@@ -278,8 +293,9 @@ def _arc_length(model, opt: ArcLength, tools: _Tools, lam_end, x0, lam0, progres
         ds = float(np.clip(ds * opt.target_iterations / max(iters, 1), ds / 2, min(2 * ds, opt.ds_max)))
     else:
         status, detail = Status.MAX_ITERATIONS, f"{opt.max_steps} steps without reaching lam = {lam_end:g}"
-    return PathSolution(model, tuple(points), tuple(events), status, detail, "arclength", build_s,
-                        time.perf_counter() - t0)
+    return PathSolution(
+        model, tuple(points), tuple(events), status, detail, "arclength", build_s, time.perf_counter() - t0
+    )
 
 
 def _load_control(model, opt: LoadControl, tools: _Tools, lam_end, x0, lam0, progress, build_s, stop):
@@ -313,9 +329,7 @@ def _load_control(model, opt: LoadControl, tools: _Tools, lam_end, x0, lam0, pro
         bar.advance(f"lam = {lam:.4g}")
         if stop is not None and stop(point):
             break
-    return PathSolution(model, tuple(points), tuple(events), status, detail, "load", build_s,
-                        time.perf_counter() - t0)
+    return PathSolution(model, tuple(points), tuple(events), status, detail, "load", build_s, time.perf_counter() - t0)
 
 
-__all__ = ["ArcLength", "Event", "EventKind", "LoadControl", "PathPoint", "PathSolution", "Predictor",
-           "continue_path"]
+__all__ = ["ArcLength", "Event", "EventKind", "LoadControl", "PathPoint", "PathSolution", "Predictor", "continue_path"]

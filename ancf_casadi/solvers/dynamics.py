@@ -88,8 +88,10 @@ class Newmark:
 
     def __post_init__(self) -> None:
         if self.gamma < 0.5 or self.beta < 0.25 * (self.gamma + 0.5) ** 2 - 1e-12:
-            raise ValueError(f"beta: (beta, gamma) = ({self.beta}, {self.gamma}) is not unconditionally stable; "
-                             "need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4")
+            raise ValueError(
+                f"beta: (beta, gamma) = ({self.beta}, {self.gamma}) is not unconditionally stable; "
+                "need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4"
+            )
 
     @property
     def order(self) -> int:
@@ -122,9 +124,11 @@ class RadauIIA:
     dissipative = True
     s6 = 6**0.5
     c = ((4 - s6) / 10, (4 + s6) / 10, 1.0)
-    a = (((88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225),
-         ((296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225),
-         ((16 - s6) / 36, (16 + s6) / 36, 1 / 9))
+    a = (
+        ((88 - 7 * s6) / 360, (296 - 169 * s6) / 1800, (-2 + 3 * s6) / 225),
+        ((296 + 169 * s6) / 1800, (88 + 7 * s6) / 360, (-2 - 3 * s6) / 225),
+        ((16 - s6) / 36, (16 + s6) / 36, 1 / 9),
+    )
 
 
 @dataclass(frozen=True)
@@ -139,8 +143,14 @@ class RK4:
 
 AlphaFamily = GeneralizedAlpha | HHT | Newmark
 Integrator = AlphaFamily | BDF2 | RadauIIA | RK4
-INTEGRATORS = {"generalized_alpha": GeneralizedAlpha, "hht": HHT, "newmark": Newmark, "bdf2": BDF2,
-               "radau_iia": RadauIIA, "rk4": RK4}
+INTEGRATORS = {
+    "generalized_alpha": GeneralizedAlpha,
+    "hht": HHT,
+    "newmark": Newmark,
+    "bdf2": BDF2,
+    "radau_iia": RadauIIA,
+    "rk4": RK4,
+}
 
 
 @dataclass(frozen=True)
@@ -164,9 +174,9 @@ class Adaptive:
 class Trajectory:
     model: object
     t: np.ndarray
-    x: np.ndarray          # (n_t, n_free) displacements of the free coordinates
+    x: np.ndarray  # (n_t, n_free) displacements of the free coordinates
     v: np.ndarray
-    energies: dict          # kinetic, strain, potential, total: arrays over t
+    energies: dict  # kinetic, strain, potential, total: arrays over t
     status: Status
     detail: str
     integrator: str
@@ -201,9 +211,18 @@ class Trajectory:
         out = []
         for k, t in enumerate(self.t):
             p = [*pos[k], 0.0, 0.0][:3]
-            out.append({"t": float(t), "tip_x": p[0], "tip_y": p[1], "tip_z": p[2] if pos.shape[1] == 3 else 0.0,
-                        "kinetic": e["kinetic"][k], "strain": e["strain"][k], "potential": e["potential"][k],
-                        "total": e["total"][k]})
+            out.append(
+                {
+                    "t": float(t),
+                    "tip_x": p[0],
+                    "tip_y": p[1],
+                    "tip_z": p[2] if pos.shape[1] == 3 else 0.0,
+                    "kinetic": e["kinetic"][k],
+                    "strain": e["strain"][k],
+                    "potential": e["potential"][k],
+                    "total": e["total"][k],
+                }
+            )
         return out
 
 
@@ -247,8 +266,9 @@ class _System:
             res += C @ ((1 - af) * v1 + af * v0)
             jac += (1 - af) * gamma / (beta * h) * C
         dx = -ca.solve(jac, res, "csparse")
-        self.alpha_step = ca.Function("alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat],
-                                      [res, dx, a1, v1, R1])
+        self.alpha_step = ca.Function(
+            "alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat], [res, dx, a1, v1, R1]
+        )
         # BDF: v1 = (c0 x1 + c1 x0 + c2 xm)/h, a1 = (c0 v1 + c1 v0 + c2 vm)/h
         c = ca.MX.sym("c", 3)
         vb = (c[0] * x1 + c[1] * x0 + c[2] * xm) / h
@@ -288,8 +308,9 @@ class _System:
             blocks.append(row)
         res_r = ca.vertcat(*res_r)
         dA = -ca.solve(ca.blockcat(blocks), res_r, "csparse")
-        self.radau_step = ca.Function("radau_step", [ca.vertcat(*A_st), x0, v0, h, ca.vertcat(*up_st),
-                                                     ca.vertcat(*ap_st), mat], [res_r, dA])
+        self.radau_step = ca.Function(
+            "radau_step", [ca.vertcat(*A_st), x0, v0, h, ca.vertcat(*up_st), ca.vertcat(*ap_st), mat], [res_r, dA]
+        )
         x, up = ca.MX.sym("x", n), ca.MX.sym("up", npf)
         self.force = ca.Function("force", [x, up, mat], [f.residual_up(x, up, 1.0, mat)])
         U, W = f.energy_up(x, up, 1.0, mat)
@@ -364,10 +385,22 @@ class _MomentBranches:
         return total
 
 
-def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt: float = 1e-3,
-             x0=None, v0=None, damping: Rayleigh | None = None, adaptive: Adaptive | None = None,
-             newton_tol: float = 1e-10, max_iter: int = 25, store_every: int = 1, progress: bool | None = None,
-             on_store: Callable[[dict], None] | None = None, system: _System | None = None) -> Trajectory:
+def simulate(
+    model,
+    integrator: Integrator | None = None,
+    t_end: float = 1.0,
+    dt: float = 1e-3,
+    x0=None,
+    v0=None,
+    damping: Rayleigh | None = None,
+    adaptive: Adaptive | None = None,
+    newton_tol: float = 1e-10,
+    max_iter: int = 25,
+    store_every: int = 1,
+    progress: bool | None = None,
+    on_store: Callable[[dict], None] | None = None,
+    system: _System | None = None,
+) -> Trajectory:
     """Integrate ``model`` from ``(x0, v0)`` (default: reference, at rest) over [0, t_end] with step ``dt``.
 
     Returns a :class:`Trajectory`; a run whose Newton iteration fails, or whose state stops being finite,
@@ -446,8 +479,9 @@ def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt
                     vm = v if v_prev is None else v_prev
                     res, dx, a1, v1, f1 = sys_.bdf_step(x1, x, xm, v, vm, h, coef, up1, ap1, mat)
                 else:
-                    res, dx, a1, v1, f1 = sys_.alpha_step(x1, x, v, a, f_prev, h, integrator.coefficients(), up1, ap1,
-                                                          ap_prev, mat)
+                    res, dx, a1, v1, f1 = sys_.alpha_step(
+                        x1, x, v, a, f_prev, h, integrator.coefficients(), up1, ap1, ap_prev, mat
+                    )
                 dx = np.asarray(dx).ravel()
                 if not np.all(np.isfinite(dx)):
                     break
@@ -508,8 +542,21 @@ def simulate(model, integrator: Integrator | None = None, t_end: float = 1.0, dt
             h = h_next
     e = np.array(ens)
     energies = {"kinetic": e[:, 0], "strain": e[:, 1], "potential": e[:, 2], "total": e.sum(axis=1)}
-    return Trajectory(model, np.array(ts), np.array(xs), np.array(vs), energies, status, detail, integrator.name,
-                      steps, iters_total, time.perf_counter() - t_wall, build_s, rejected)
+    return Trajectory(
+        model,
+        np.array(ts),
+        np.array(xs),
+        np.array(vs),
+        energies,
+        status,
+        detail,
+        integrator.name,
+        steps,
+        iters_total,
+        time.perf_counter() - t_wall,
+        build_s,
+        rejected,
+    )
 
 
 def _radau_step(sys_: _System, model, t, x, v, a, h, tol, max_iter):
@@ -562,5 +609,17 @@ def highest_frequency(model) -> float:
     return float(math.sqrt(max(w2.max(), 0.0)))
 
 
-__all__ = ["Adaptive", "BDF2", "GeneralizedAlpha", "HHT", "INTEGRATORS", "Newmark", "RK4", "RadauIIA", "Rayleigh",
-           "Trajectory", "highest_frequency", "simulate"]
+__all__ = [
+    "Adaptive",
+    "BDF2",
+    "GeneralizedAlpha",
+    "HHT",
+    "INTEGRATORS",
+    "Newmark",
+    "RK4",
+    "RadauIIA",
+    "Rayleigh",
+    "Trajectory",
+    "highest_frequency",
+    "simulate",
+]

@@ -79,8 +79,10 @@ class Ipopt:
 
     def prepare(self, model) -> PreparedIpopt:
         if not model.conservative:
-            raise ValueError("loads: a non-conservative load (moment formulation 'eq22') has no potential to "
-                             "minimise; use Newton() or the 'rotation' moment formulation")
+            raise ValueError(
+                "loads: a non-conservative load (moment formulation 'eq22') has no potential to "
+                "minimise; use Newton() or the 'rotation' moment formulation"
+            )
         return PreparedIpopt(self, model)
 
 
@@ -100,8 +102,13 @@ class PreparedIpopt:
         hess = s * (D @ f.tangent(x, lam, mat) @ D)
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", 0)
         grad_f = ca.Function("nlp_grad_f", [z, p], [obj, grad], ["x", "p"], ["f", "grad_f_x"])
-        hess_lag = ca.Function("nlp_hess_l", [z, p, lam_f, lam_g], [ca.triu(lam_f * hess)],
-                               ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        hess_lag = ca.Function(
+            "nlp_hess_l",
+            [z, p, lam_f, lam_g],
+            [ca.triu(lam_f * hess)],
+            ["x", "p", "lam_f", "lam_g"],
+            ["triu_hess_gamma_x_x"],
+        )
         opts = {
             "grad_f": grad_f,
             "hess_lag": hess_lag,
@@ -200,8 +207,9 @@ class PreparedNewton:
                 x = x + dx
                 if opt.record_history:
                     history.append(x.copy())
-                return StepResult(x, Status.CONVERGED, it + 1, f"scaled step {step:.2e}, residual {norm:.2e}",
-                                  tuple(history))
+                return StepResult(
+                    x, Status.CONVERGED, it + 1, f"scaled step {step:.2e}, residual {norm:.2e}", tuple(history)
+                )
             t = 1.0
             while True:
                 x_new = x + t * dx
@@ -216,9 +224,17 @@ class PreparedNewton:
         return StepResult(x, Status.MAX_ITERATIONS, opt.max_iter, f"scaled residual {norm:.2e}", tuple(history))
 
 
-def solve_static(model, solver: Ipopt | Newton | None = None, lam: float = 1.0, x0=None, steps: int = 1,
-                 max_halvings: int = 10, raise_on_failure: bool = True, prepared=None,
-                 lam0: float = 0.0) -> StaticSolution:
+def solve_static(
+    model,
+    solver: Ipopt | Newton | None = None,
+    lam: float = 1.0,
+    x0=None,
+    steps: int = 1,
+    max_halvings: int = 10,
+    raise_on_failure: bool = True,
+    prepared=None,
+    lam0: float = 0.0,
+) -> StaticSolution:
     """Equilibrium of ``model`` at load factor ``lam``, starting from the equilibrium ``x0`` at ``lam0``
     (default: the unloaded reference).
 
@@ -260,8 +276,9 @@ def solve_static(model, solver: Ipopt | Newton | None = None, lam: float = 1.0, 
             break
         inc /= 2
         status = Status.CONVERGED
-    sol = StaticSolution(model, x, lam_c, status, iters, build_s, time.perf_counter() - t0, tuple(accepted),
-                         tuple(history), detail)
+    sol = StaticSolution(
+        model, x, lam_c, status, iters, build_s, time.perf_counter() - t0, tuple(accepted), tuple(history), detail
+    )
     if not status.ok and raise_on_failure:
         raise SolveError(status, f"reached lam = {lam_c:g} of {lam:g}; {detail}", sol)
     return sol
