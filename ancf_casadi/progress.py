@@ -39,7 +39,8 @@ class Progress:
         frac = self.done / max(self.total, 1)
         if self._tty:
             bar = "#" * int(frac * self.width)
-            sys.stderr.write(f"\r{self.label} [{bar:<{self.width}}] {self.done}/{self.total} {elapsed:6.1f}s {what:<30}")
+            line = f"{self.label} [{bar:<{self.width}}] {self.done}/{self.total} {elapsed:6.1f}s {what:<30}"
+            sys.stderr.write("\r" + line)
             if self.done >= self.total:
                 sys.stderr.write("\n")
             sys.stderr.flush()
@@ -48,8 +49,10 @@ class Progress:
         if now - self._last >= self.interval_s or (finished and self._lines):
             left = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
             tail = "done" if finished else f"about {left:.0f} s left"
-            sys.stderr.write(f"{self.label}: {self.done}/{self.total} ({100 * frac:.0f} %), {elapsed:.0f} s, {tail}"
-                             f"{'; ' + what if what else ''}\n")
+            sys.stderr.write(
+                f"{self.label}: {self.done}/{self.total} ({100 * frac:.0f} %), {elapsed:.0f} s, {tail}"
+                f"{'; ' + what if what else ''}\n"
+            )
             sys.stderr.flush()
             self._last = now
             self._lines += 1
