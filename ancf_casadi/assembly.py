@@ -1,21 +1,54 @@
-"""Assembly: one element kernel mapped over the mesh, scattered into global vectors and sparse matrices.
+"""Assembly: one element kernel mapped over the mesh, scattered into global vectors and sparse matrices,
+plus the loads; the model's casadi Functions.
 
 The scatter operators are constant sparse 0/1 matrices computed once from the connectivity:
 ``grad = A_g @ vec(G_e)`` and ``nonzeros(K) = A_h @ vec(H_e)``, where ``G_e`` and ``H_e`` are the
 element gradients and Hessians of the mapped kernel.  No global symbolic differentiation of the elastic
 energy happens, so building stays cheap for long meshes.
+
+Every model Function takes ``(x, lam, mat, t, p)`` (the ``_up`` ones ``(x, up, lam, mat, t, p)``): the
+load factor ``lam`` scales every load, ``mat = [E, nu, k_s]`` is the material, ``t`` the time (statics use
+0) and ``p`` the column of the model's named parameters (``Model.parameters``), all symbolic, so one graph
+serves a whole load path, parameter sweep, time history or control.  ``t`` and ``p`` have default values
+(0 and ``Model.p_default``, all ones) for keyword calls that omit them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
+from .context import AssemblyContext
 from .dofs import DofMap
+from .kernel import element_kernel
 from .quadrature import tensor_rule
 from .shapes import expand, shape_values
+
+if TYPE_CHECKING:
+    from .model import Model
+
+STATIC_INPUTS = ("x", "lam", "mat", "t", "p")
+UP_INPUTS = ("x", "up", "lam", "mat", "t", "p")
+
+
+@dataclass(frozen=True)
+class ModelFunctions:
+    """The casadi Functions of a model; inputs ``(x, lam, mat, t, p)`` unless said otherwise."""
+
+    potential: ca.Function  # -> total potential energy U - lam W (conservative part)
+    residual: ca.Function  # -> R = dU/dx - lam (dW/dx + P^T Q)
+    tangent: ca.Function  # -> K = dR/dx, sparse
+    strain_energy: ca.Function  # -> U
+    newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
+    # the same with the supported coordinates' displacements ``up`` (in ``Model.fixed`` order) as an input,
+    # for prescribed motions, each ``(x, up, lam, mat, t, p)``: -> (U, W) with W the loads' work at lam = 1;
+    # -> R; -> K.  Separate Functions, so that evaluating one does not pay for the others.
+    energy_up: ca.Function
+    residual_up: ca.Function
+    tangent_up: ca.Function
 
 
 @dataclass(frozen=True)
@@ -92,3 +125,76 @@ def point_matrix(dofs: DofMap, x: float, what: str = "at") -> tuple[np.ndarray, 
     e, xi = beam.locate(x, what)
     vals = shape_values(beam.element, beam.geom, xi)
     return dofs.element_dofs()[e], expand(vals[0], beam.dim), expand(vals[1], beam.dim)
+
+
+def _function(name: str, inputs: list, outputs: list, in_names, out_names, p_default: float = 1.0) -> ca.Function:
+    """A Function whose last two inputs (t, p) default to 0 and ``p_default``."""
+    defaults = [float("nan")] * (len(inputs) - 2) + [0.0, p_default]
+    return ca.Function(name, inputs, outputs, list(in_names), out_names, {"default_in": defaults})
+
+
+def model_functions(model: Model) -> ModelFunctions:
+    """Build the :class:`ModelFunctions` of ``model`` (once; ``Model.functions`` caches them)."""
+    beam, el, dofs = model.beam, model.beam.element, model.dofs
+    n_el, n_e = beam.n_elements, el.n_dofs
+    n_free, fixed, free = model.n_free, model.fixed, model.free
+    x = ca.MX.sym("x", n_free)
+    lam = ca.MX.sym("lam")
+    mat = ca.MX.sym("mat", 3)
+    t = ca.MX.sym("t")
+    p = ca.MX.sym("p", model.n_params)
+    up = ca.MX.sym("up", fixed.size)
+    P = ca.DM.triplet(free.tolist(), list(range(n_free)), ca.DM.ones(n_free), dofs.n_dofs, n_free)
+    Pf = ca.DM.triplet(fixed.tolist(), list(range(fixed.size)), ca.DM.ones(fixed.size), dofs.n_dofs, fixed.size)
+    u = Pf @ up + P @ x
+    q = ca.DM(model.q_ref) + u
+    # elastic part: the element kernel mapped over the mesh, scattered
+    kernel = element_kernel(el, model.material.law)
+    ue = ca.reshape(u[dofs.element_dofs().ravel().tolist()], n_e, n_el)
+    geom = ca.DM(beam.geom)
+
+    def mapped(f: ca.Function) -> ca.Function:
+        return f.map(n_el, "thread", model.threads) if model.threads > 1 else f.map(n_el)
+
+    strain = ca.sum2(mapped(kernel.energy)(ue, geom, mat))
+    _, g_e = mapped(kernel.gradient)(ue, geom, mat)
+    h_e = mapped(kernel.hessian)(ue, geom, mat)
+    sc = model.scatter
+    grad = sc.grad @ ca.vec(g_e)
+    hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))
+    # loads, each through the assembly context
+    ctx = AssemblyContext(dofs, q, model.material, t, p, model.parameters)
+    work: ca.MX = ca.MX(0)
+    force = ca.MX.zeros(dofs.n_dofs)
+    for load in model.loads:
+        terms = load.terms(ctx)
+        work = work + terms.work
+        if terms.force is not None:
+            force = force + terms.force
+    load_grad = ca.gradient(work, x) + P.T @ force
+    load_jac = ca.jacobian(load_grad, x)
+    residual = grad - lam * load_grad
+    tangent = hess - lam * load_jac
+    gen_in = [x, up, lam, mat, t, p]
+    energy_up = _function("energy_up", gen_in, [strain, work], UP_INPUTS, ["U", "W"])
+    residual_up = _function("residual_up", gen_in, [residual], UP_INPUTS, ["R"])
+    tangent_up = _function("tangent_up", gen_in, [tangent], UP_INPUTS, ["K"])
+    # the model's own supports: up fixed at their t = 0 values
+    x, lam, mat = ca.MX.sym("x", n_free), ca.MX.sym("lam"), ca.MX.sym("mat", 3)
+    t, p = ca.MX.sym("t"), ca.MX.sym("p", model.n_params)
+    upv = ca.DM(model.u_fixed[fixed])
+    U, W = energy_up(x, upv, lam, mat, t, p)
+    R = residual_up(x, upv, lam, mat, t, p)
+    K = tangent_up(x, upv, lam, mat, t, p)
+    inputs = [x, lam, mat, t, p]
+    dx = -ca.solve(K, R, "csparse")
+    return ModelFunctions(
+        potential=_function("potential", inputs, [U - lam * W], STATIC_INPUTS, ["Pi"]),
+        residual=_function("residual", inputs, [R], STATIC_INPUTS, ["R"]),
+        tangent=_function("tangent", inputs, [K], STATIC_INPUTS, ["K"]),
+        strain_energy=_function("strain_energy", inputs, [U], STATIC_INPUTS, ["U"]),
+        newton_step=_function("newton_step", inputs, [R, dx], STATIC_INPUTS, ["R", "dx"]),
+        energy_up=energy_up,
+        residual_up=residual_up,
+        tangent_up=tangent_up,
+    )

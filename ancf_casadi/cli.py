@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .elements import ELEMENTS
+from .results import pad3, point, summary
 from .solution import SolveError, StaticSolution
 
 STUDY_GROUP = "ancf_casadi.studies"
@@ -66,68 +67,30 @@ def cmd_study(args) -> int:
     return 0
 
 
-def _nodes(sol: StaticSolution) -> list[list[float]]:
-    model = sol.model
-    out = []
-    for x in model.beam.node_x:
-        pos, _ = model.point(sol.q, float(x))
-        out.append([*map(float, pos), *([0.0] * (3 - len(pos)))])
-    return out
-
-
-def _pad3(v) -> list[float]:
-    v = [float(a) for a in v]
-    return v + [0.0] * (3 - len(v))
-
-
 def result_dict(sol: StaticSolution) -> dict:
-    tip = sol.tip()
-    return {
-        "status": sol.status.value,
-        "message": sol.status.message + (f"; {sol.detail}" if sol.detail else ""),
+    """The result record of a static solution."""
+    return summary(sol.model, sol.q, sol.status, sol.detail) | {
         "lambda": sol.lam,
-        "tip": {
-            "X": tip["X"],
-            "position": _pad3(tip["position"]),
-            "displacement": _pad3(tip["displacement"]),
-            "rotation": tip["rotation"],
-        },
         "iterations": sol.iterations,
         "build_s": sol.build_s,
         "solve_s": sol.solve_s,
-        "element": sol.model.beam.element.name,
-        "n_elements": sol.model.beam.n_elements,
-        "nodes": _nodes(sol),
     }
 
 
 def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     m = path.model
-    tip_x = m.beam.length if monitor is None else monitor
-    rows = path.table(tip_x)
+    rows = path.table(monitor)
     last = rows[-1]
-    q = m.full(path.points[-1].x)
-    pos, _ = m.point(q, tip_x)
-    result = {
-        "status": path.status.value,
-        "message": path.status.message + (f"; {path.detail}" if path.detail else ""),
+    result = summary(m, m.full(path.points[-1].x), path.status, path.detail, monitor)
+    result["tip"]["displacement"] = [last["tip_ux"], last["tip_uy"], last["tip_uz"]]
+    return result | {
         "lambda": last["lambda"],
-        "tip": {
-            "X": tip_x,
-            "position": _pad3(pos),
-            "displacement": [last["tip_ux"], last["tip_uy"], last["tip_uz"]],
-            "rotation": last["tip_rotation"],
-        },
         "points": len(rows),
         "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
         "method": path.method,
         "build_s": path.build_s,
         "solve_s": path.solve_s,
-        "element": m.beam.element.name,
-        "n_elements": m.beam.n_elements,
-        "nodes": [[*map(float, m.point(q, float(x))[0]), *([0.0] * (3 - m.beam.dim))] for x in m.beam.node_x],
-    }
-    return result, rows
+    }, rows
 
 
 def _run_dynamic(scene, a, x0, out: Path) -> int:
@@ -140,11 +103,8 @@ def _run_dynamic(scene, a, x0, out: Path) -> int:
     fh.write("t,tip_x,tip_y,tip_z,kinetic,strain,potential,total\n")
 
     def write(row):
-        q = m.q_ref.copy()
-        up, _, _ = m.prescribed_motion(row["t"])
-        q[m.fixed] += up
-        q[m.free] += row["x"]
-        tip = _pad3(m.point(q, m.beam.length)[0])
+        (tip,), _ = point(m.dofs, m.full_at(row["x"], row["t"]), [m.beam.length])
+        tip = pad3(tip)
         fh.write(
             f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
             f"{row['strain']:.10g},{row['potential']:.10g},{row['total']:.10g}\n"
@@ -165,28 +125,13 @@ def _run_dynamic(scene, a, x0, out: Path) -> int:
         )
     finally:
         fh.close()
-    k = len(tr.t) - 1
-    q = tr.q(k)
-    pos, _ = m.point(q, m.beam.length)
-    ref, _ = m.point(m.q_ref, m.beam.length)
-    result = {
-        "status": tr.status.value,
-        "message": tr.status.message + (f"; {tr.detail}" if tr.detail else ""),
+    result = summary(m, tr.q(len(tr.t) - 1), tr.status, tr.detail) | {
         "t": float(tr.t[-1]),
-        "tip": {
-            "X": m.beam.length,
-            "position": _pad3(pos),
-            "displacement": _pad3(pos - ref),
-            "rotation": m.rotation(q, m.beam.length),
-        },
         "integrator": tr.integrator,
         "steps": tr.steps,
         "newton_iterations": tr.newton_iterations,
         "build_s": tr.build_s,
         "solve_s": tr.wall_s,
-        "element": m.beam.element.name,
-        "n_elements": m.beam.n_elements,
-        "nodes": [_pad3(m.point(q, float(x))[0]) for x in m.beam.node_x],
     }
     (out / "result.json").write_text(json.dumps(result, indent=2))
     print(out / "result.json")

@@ -1,6 +1,14 @@
 """Supports: clamps (full, the paper's per-element preset, or any set of free components) and pins.
 
-A support fixes nodal coordinate components at their reference values; the solvers eliminate them.
+A support fixes nodal coordinate components; the solvers eliminate them.  A support kind is one class
+with ``fixed_dofs(dofs)`` and ``motion(dofs, t)`` (the prescribed displacement, velocity and acceleration
+of the coordinates it fixes; those it leaves out stay at their reference), plus one line in
+:data:`SUPPORTS` (the scene reads that registry).
+
+A clamp fixes position and orientation, never a curvature: which coordinates a ``full`` clamp fixes is
+the element's declaration :attr:`~ancf_casadi.elements.base.Element.clamp_fixes` (every coordinate of the
+shear-deformable and continuum elements, whose gradients are the section; r and r_X of ``cable5``, whose
+r_XX is the curvature).
 """
 
 from __future__ import annotations
@@ -8,25 +16,50 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import ClassVar, Protocol, runtime_checkable
 
 from .coordinates import split_component
 from .dofs import DofMap
 
+Motion = dict[int, tuple[float, float, float]]
+
+
+@runtime_checkable
+class Support(Protocol):
+    """The support protocol.  ``kind`` is the scene name; ``moving`` says whether ``motion`` depends on t."""
+
+    kind: ClassVar[str]
+    moving: ClassVar[bool]
+
+    def fixed_dofs(self, dofs: DofMap) -> set[int]: ...
+
+    def motion(self, dofs: DofMap, t: float) -> Motion: ...
+
+
+class _Still:
+    """A support that holds its coordinates at their reference values."""
+
+    moving: ClassVar[bool] = False
+
+    def motion(self, dofs: DofMap, t: float) -> Motion:
+        return {}
+
 
 class ClampPreset(enum.Enum):
-    FULL = "full"  # every coordinate of the node fixed
+    FULL = "full"  # the element's ``clamp_fixes`` coordinates of the node fixed (position and orientation)
     PAPER = "paper"  # the paper's clamp: the element's ``paper_clamp_free`` components left free
 
 
 @dataclass(frozen=True)
-class Clamp:
+class Clamp(_Still):
     """Clamp the node at X = ``at``.
 
-    ``preset = "full"`` fixes every coordinate; ``"paper"`` leaves the element's ``paper_clamp_free``
-    components free (the root section may contract laterally, REPRODUCTION.md); ``free`` adds components
-    to leave free (``"r_Y-.y"``).
+    ``preset = "full"`` fixes the element's ``clamp_fixes`` coordinates; ``"paper"`` leaves the element's
+    ``paper_clamp_free`` components free (the root section may contract laterally, REPRODUCTION.md);
+    ``free`` adds components to leave free (``"r_Y-.y"``).
     """
 
+    kind: ClassVar[str] = "clamp"
     at: float = 0.0
     preset: ClampPreset = ClampPreset.FULL
     free: tuple[str, ...] = ()
@@ -39,6 +72,8 @@ class Clamp:
                 raise ValueError(f"preset: unknown clamp preset {self.preset!r}; known: full, paper") from None
         if isinstance(self.free, str):
             object.__setattr__(self, "free", (self.free,))
+        if not isinstance(self.free, (list, tuple)) or not all(isinstance(f, str) for f in self.free):
+            raise ValueError(f"free: must be a list of strings like 'r_Y-.y', got {self.free!r}")
         object.__setattr__(self, "free", tuple(self.free))
         for spec in self.free:
             split_component(spec)
@@ -46,7 +81,7 @@ class Clamp:
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
         node = dofs.beam.node_at(self.at)
         el = dofs.beam.element
-        fixed = set(dofs.node_dofs(node))
+        fixed = set(dofs.node_dofs(node, el.clamped_coordinates))
         free = list(self.free)
         if self.preset is ClampPreset.PAPER:
             free += list(el.paper_clamp_free)
@@ -59,10 +94,11 @@ class Clamp:
 
 
 @dataclass(frozen=True)
-class Pin:
+class Pin(_Still):
     """Fix the position of the node at X = ``at`` and leave it free to rotate (revolute in 2D,
     spherical in 3D)."""
 
+    kind: ClassVar[str] = "pin"
     at: float = 0.0
 
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
@@ -71,7 +107,7 @@ class Pin:
 
 
 @dataclass(frozen=True)
-class Symmetry:
+class Symmetry(_Still):
     """Mirror symmetry of a spatial beam about the X–Y plane (Z = 0).
 
     Fixes, at every node, the coordinate components that change sign under the reflection Z -> -Z
@@ -79,6 +115,8 @@ class Symmetry:
     in the X–Y plane then solves only for the symmetric deformation: half the unknowns, and no sideways
     (lateral–torsional) buckling mode.
     """
+
+    kind: ClassVar[str] = "symmetry"
 
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
         el = dofs.beam.element
@@ -98,6 +136,8 @@ class Prescribed:
     """Prescribe the displacement ``value`` of one coordinate component (``"r.x"``) at the node X = ``at``
     (the coordinate's value becomes its reference value + ``value``); it overrides a clamp there."""
 
+    kind: ClassVar[str] = "prescribed"
+    moving: ClassVar[bool] = False
     at: float
     component: str
     value: float
@@ -111,11 +151,8 @@ class Prescribed:
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
         return {dofs.component(dofs.beam.node_at(self.at), self.component)}
 
-    def displacements(self, dofs: DofMap) -> dict[int, float]:
-        return {dofs.component(dofs.beam.node_at(self.at), self.component): float(self.value)}
-
-
-Constraint = Clamp | Pin | Symmetry | Prescribed
+    def motion(self, dofs: DofMap, t: float) -> Motion:
+        return {dofs.component(dofs.beam.node_at(self.at), self.component): (float(self.value), 0.0, 0.0)}
 
 
 @dataclass(frozen=True)
@@ -141,24 +178,30 @@ class SpinUpHistory:
 @dataclass(frozen=True)
 class RotatingClamp:
     """A planar clamp at X = ``at`` that turns about the node by the prescribed angle ``history(t)``
-    (a hub): the position stays, every gradient coordinate of the node is rotated rigidly."""
+    (a hub): the position stays, the element's ``clamp_fixes`` gradient coordinates of the node are
+    rotated rigidly (a curvature such as cable5's r_XX stays free, as in :class:`Clamp`)."""
 
+    kind: ClassVar[str] = "rotating_clamp"
+    moving: ClassVar[bool] = True
     at: float
     history: SpinUpHistory = SpinUpHistory()
 
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
         if dofs.beam.dim != 2:
             raise ValueError("constraints: a rotating clamp is planar")
-        return set(dofs.node_dofs(dofs.beam.node_at(self.at)))
+        return set(dofs.node_dofs(dofs.beam.node_at(self.at), dofs.beam.element.clamped_coordinates))
 
-    def motion(self, dofs: DofMap, t: float) -> dict[int, tuple[float, float, float]]:
+    def motion(self, dofs: DofMap, t: float) -> Motion:
         """Displacement, velocity and acceleration of each fixed coordinate at time t."""
         node = dofs.beam.node_at(self.at)
         theta, omega, alpha = self.history(t)
         c, s = math.cos(theta), math.sin(theta)
         out = {}
         q_ref = dofs.reference()
+        clamped = dofs.beam.element.clamped_coordinates
         for coord in dofs.beam.element.parsed:
+            if coord.name not in clamped:
+                continue
             i, j = dofs.index(node, coord.name, 0), dofs.index(node, coord.name, 1)
             if coord.order == 0:
                 out[i] = out[j] = (0.0, 0.0, 0.0)
@@ -169,3 +212,10 @@ class RotatingClamp:
             out[i] = (rx - gx, omega * dx, alpha * dx - omega**2 * rx)
             out[j] = (ry - gy, omega * dy, alpha * dy - omega**2 * ry)
         return out
+
+
+Constraint = Clamp | Pin | Symmetry | Prescribed | RotatingClamp
+
+# the scene kinds: adding a support kind is one class above and one line here (``RotatingClamp`` takes a
+# history object, which a scene file does not describe)
+SUPPORTS: dict[str, type] = {cls.kind: cls for cls in (Clamp, Pin, Symmetry, Prescribed)}

@@ -26,7 +26,7 @@ from .quadrature import tensor_rule
 def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat):
     """psi at a point for nodal displacements ``u`` from the straight reference (F = I + H), by the
     element's own energy density (the continuum one unless it declares another)."""
-    density = element.density or continuum
+    density = element.energy_density or continuum
     return density(PointField(element, u, xi, y, z, geom), law, mat)
 
 

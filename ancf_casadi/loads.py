@@ -1,10 +1,16 @@
 """External loads: dead point forces, point moments (paper Eqs. 18–22) and gravity.
 
-Every load is scaled by the load factor ``lam``.  A load contributes its *work* ``W(q)`` (conservative:
-the total potential is ``U - lam * W``) or, when it is not conservative, a generalised force ``Q(q)``
-that enters the residual only.
+Every load is scaled by the load factor ``lam``, by the model parameter named by its ``param`` (a control
+input, default None: no factor) and, for forces and moments given a ``history`` in place of ``value``, by
+a piecewise linear function of the time ``t``.  Time and parameters are symbolic inputs of the model's
+Functions, so a history or a control changes no graph.  A load contributes its *work* ``W(q, t, p)``
+(conservative: the total potential is ``U - lam * W``) or, when it is not conservative, a generalised
+force ``Q(q, t, p)`` that enters the residual only.
 
-Point moments, two formulations (``MomentFormulation``):
+A load kind is one class with ``validate(dofs, material)``, ``terms(ctx) -> LoadTerms`` and the
+attributes of :class:`Load`, plus one line in :data:`LOADS` (the scene reads that registry).
+
+Point moments, three formulations (``MomentFormulation``):
 
 * ``ROTATION`` (default, conservative): ``W = M . theta(q)`` with the rotation angle of the section
   measured by ``atan2`` of a gradient projected on the plane normal to the moment component
@@ -24,11 +30,14 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import ClassVar, Protocol, runtime_checkable
 
 import casadi as ca
 import numpy as np
 
+from .context import AssemblyContext
 from .dofs import DofMap
+from .materials import Material
 from .quadrature import tensor_rule
 from .rotation import section_angle
 from .shapes import expand, shape_values
@@ -52,6 +61,62 @@ def _vector(name: str, value, dim: int) -> np.ndarray:
     return v
 
 
+def _param_name(param) -> None:
+    if param is not None and (not isinstance(param, str) or not param.isidentifier()):
+        raise ValueError(f"param: must be None or a parameter name (an identifier), got {param!r}")
+
+
+@dataclass(frozen=True)
+class History:
+    """A piecewise linear function of time from rows ``(t_k, v_k)`` (``t_k`` increasing), held at its first
+    and last value outside the table.  ``values`` has one row of ``size`` numbers per time."""
+
+    times: tuple[float, ...]
+    values: tuple[tuple[float, ...], ...]
+
+    @classmethod
+    def parse(cls, rows, size: int, name: str = "history") -> History:
+        """Rows ``[[t0, v0], [t1, v1], ...]`` with ``v`` a number (size 1) or a vector of ``size`` numbers."""
+        if isinstance(rows, History):
+            rows = [(t, v) for t, v in zip(rows.times, rows.values, strict=True)]
+        try:
+            rows = list(rows)
+        except TypeError:
+            raise ValueError(f"{name}: must be a list of rows [t, value], got {rows!r}") from None
+        if not rows:
+            raise ValueError(f"{name}: needs at least one row [t, value]")
+        times, values = [], []
+        for k, row in enumerate(rows):
+            try:
+                t, v = row
+                t = float(t)
+                v = np.asarray(v, dtype=float).ravel()
+            except (TypeError, ValueError):
+                raise ValueError(f"{name}: row {k} must be [t, value], got {row!r}") from None
+            if v.size != size:
+                raise ValueError(f"{name}: row {k} needs a value of {size} component(s), got {v.size}")
+            if not (math.isfinite(t) and np.all(np.isfinite(v))):
+                raise ValueError(f"{name}: row {k} must be finite, got {row!r}")
+            if times and t <= times[-1]:
+                raise ValueError(f"{name}: times must increase, row {k} has t = {t} after {times[-1]}")
+            times.append(t)
+            values.append(tuple(float(a) for a in v))
+        return cls(tuple(times), tuple(values))
+
+    def __call__(self, t):
+        """The value at ``t`` (a column; symbolic if ``t`` is): v_0 + sum_k slope_k (clip(t, t_k, t_k+1) - t_k)."""
+        v = np.asarray(self.values, dtype=float)
+        out = ca.DM(v[0])
+        for k in range(len(self.times) - 1):
+            t0, t1 = self.times[k], self.times[k + 1]
+            out = out + ca.DM((v[k + 1] - v[k]) / (t1 - t0)) * (ca.fmin(ca.fmax(t, t0), t1) - t0)
+        return out
+
+    def nonzero(self) -> np.ndarray:
+        """Which components are not zero at every row."""
+        return np.any(np.asarray(self.values) != 0.0, axis=0)
+
+
 @dataclass(frozen=True)
 class LoadTerms:
     """What a load adds to the model: its work (MX scalar) and a non-conservative force (MX column)."""
@@ -60,38 +125,101 @@ class LoadTerms:
     force: ca.MX | None = None
 
 
+@runtime_checkable
+class Load(Protocol):
+    """The load protocol.  ``kind`` is the scene name; ``param`` the model parameter that scales it."""
+
+    kind: ClassVar[str]
+    param: str | None
+
+    def validate(self, dofs: DofMap, material: Material) -> None: ...
+
+    def terms(self, ctx: AssemblyContext) -> LoadTerms: ...
+
+    @property
+    def conservative(self) -> bool: ...
+
+    @property
+    def time_dependent(self) -> bool: ...
+
+
+class _Scaled:
+    """Shared by the loads: the factor of the parameter and the value (or history) at time t."""
+
+    param: str | None
+    history: History | None
+
+    conservative = True
+
+    @property
+    def time_dependent(self) -> bool:
+        return self.history is not None
+
+    def _init_value(self) -> None:
+        _param_name(self.param)
+        if (getattr(self, "value") is None) == (self.history is None):  # noqa: B009
+            raise ValueError("value: give either value or history, not both or neither")
+
+
 @dataclass(frozen=True)
-class PointForce:
-    """A dead force ``value`` (N; 2 or 3 components) at the centreline point X = ``at``."""
+class PointForce(_Scaled):
+    """A dead force ``value`` (N; 2 or 3 components) at the centreline point X = ``at``, or a ``history``
+    of it: rows (t_k, vector), piecewise linear in time."""
 
+    kind: ClassVar[str] = "force"
     at: float
-    value: tuple[float, ...]
+    value: tuple[float, ...] | None = None
+    history: History | None = None
+    param: str | None = None
 
-    def validate(self, dofs: DofMap) -> None:
+    def __post_init__(self) -> None:
+        self._init_value()
+
+    def validate(self, dofs: DofMap, material: Material | None = None) -> None:
         dofs.beam.locate(self.at, "at")
-        _vector("value", self.value, dofs.beam.dim)
+        if self.history is not None:
+            object.__setattr__(self, "history", History.parse(self.history, dofs.beam.dim))
+        else:
+            _vector("value", self.value, dofs.beam.dim)
 
-    def generalized_force(self, dofs: DofMap) -> np.ndarray:
+    def _operator(self, dofs: DofMap) -> tuple[list[int], np.ndarray]:
         beam = dofs.beam
         e, xi = beam.locate(self.at, "at")
         s = shape_values(beam.element, beam.geom, xi)[0]
+        return dofs.element_dofs()[e].tolist(), expand(s, beam.dim)
+
+    def generalized_force(self, dofs: DofMap) -> np.ndarray:
+        """The generalised force of ``value`` over all coordinates."""
+        idx, N = self._operator(dofs)
         f = np.zeros(dofs.n_dofs)
-        idx = dofs.element_dofs()[e]
-        f[idx] = expand(s, beam.dim).T @ _vector("value", self.value, beam.dim)
+        f[idx] = N.T @ _vector("value", self.value, dofs.beam.dim)
         return f
 
-    def terms(self, dofs: DofMap, q: ca.MX) -> LoadTerms:
-        return LoadTerms(work=ca.dot(ca.DM(self.generalized_force(dofs)), q))
+    def terms(self, ctx: AssemblyContext) -> LoadTerms:
+        scale = ctx.param(self.param)
+        if self.history is None:
+            return LoadTerms(work=scale * ca.dot(ca.DM(self.generalized_force(ctx.dofs)), ctx.q))
+        idx, N = self._operator(ctx.dofs)
+        return LoadTerms(work=scale * ca.dot(self.history(ctx.t), ca.DM(N) @ ctx.q[idx]))
 
 
 @dataclass(frozen=True)
 class Gravity:
     """A body force density rho * ``value`` (``value`` an acceleration, m/s^2) over the volume."""
 
+    kind: ClassVar[str] = "gravity"
     value: tuple[float, ...]
+    param: str | None = None
+    conservative: ClassVar[bool] = True
+    time_dependent: ClassVar[bool] = False
 
-    def validate(self, dofs: DofMap, density: float | None = None) -> None:
+    def __post_init__(self) -> None:
+        _param_name(self.param)
+
+    def validate(self, dofs: DofMap, material: Material | None = None) -> None:
         _vector("value", self.value, dofs.beam.dim)
+        if material is not None and material.density is None:
+            raise ValueError("density: gravity needs the material's density")
 
     def generalized_force(self, dofs: DofMap, density: float) -> np.ndarray:
         beam = dofs.beam
@@ -107,18 +235,26 @@ class Gravity:
             f[idx] += fe
         return f
 
-    def terms(self, dofs: DofMap, q: ca.MX, density: float) -> LoadTerms:
-        return LoadTerms(work=ca.dot(ca.DM(self.generalized_force(dofs, density)), q))
+    def terms(self, ctx: AssemblyContext) -> LoadTerms:
+        density = ctx.material.density
+        if density is None:
+            raise ValueError("density: gravity needs the material's density")
+        f = ca.DM(self.generalized_force(ctx.dofs, density))
+        return LoadTerms(work=ctx.param(self.param) * ca.dot(f, ctx.q))
 
 
 @dataclass(frozen=True)
-class PointMoment:
+class PointMoment(_Scaled):
     """A moment fixed in space at the section X = ``at``: ``M_z`` (a number) for a planar beam,
-    ``(M_x, M_y, M_z)`` in 3D; see the module documentation for the two formulations."""
+    ``(M_x, M_y, M_z)`` in 3D, or a ``history`` of it (rows (t_k, M)); see the module documentation for
+    the formulations."""
 
+    kind: ClassVar[str] = "moment"
     at: float
-    value: float | tuple[float, ...]
+    value: float | tuple[float, ...] | None = None
     formulation: MomentFormulation = MomentFormulation.ROTATION
+    history: History | None = None
+    param: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.formulation, MomentFormulation):
@@ -128,9 +264,14 @@ class PointMoment:
                 raise ValueError(
                     f"formulation: unknown moment formulation {self.formulation!r}; known: rotation, section, eq22"
                 ) from None
+        self._init_value()
 
     def components(self, dim: int) -> np.ndarray:
-        """(M_x, M_y, M_z)."""
+        """(M_x, M_y, M_z) of ``value`` (for a history: 1 where a component is ever non-zero)."""
+        if self.history is not None:
+            size = 1 if dim == 2 else 3
+            nz = History.parse(self.history, size).nonzero().astype(float)
+            return np.array([0.0, 0.0, nz[0]]) if dim == 2 else nz
         if dim == 2:
             v = np.asarray(self.value, dtype=float).ravel()
             if v.size != 1 or not math.isfinite(v[0]):
@@ -138,8 +279,18 @@ class PointMoment:
             return np.array([0.0, 0.0, v[0]])
         return _vector("value", self.value, 3)
 
-    def validate(self, dofs: DofMap) -> None:
+    def _moment(self, ctx: AssemblyContext) -> list:
+        """(M_x, M_y, M_z) at the context's time, each a number or an MX."""
+        dim = ctx.dofs.beam.dim
+        if self.history is None:
+            return list(self.components(dim))
+        v = self.history(ctx.t)
+        return [0.0, 0.0, v[0]] if dim == 2 else [v[0], v[1], v[2]]
+
+    def validate(self, dofs: DofMap, material: Material | None = None) -> None:
         dofs.beam.locate(self.at, "at")
+        if self.history is not None:
+            object.__setattr__(self, "history", History.parse(self.history, 1 if dofs.beam.dim == 2 else 3))
         self.components(dofs.beam.dim)
         el = dofs.beam.element
         if self.formulation is not MomentFormulation.ROTATION and not el.has_section:
@@ -151,12 +302,28 @@ class PointMoment:
             raise ValueError("formulation: 'section' is planar; use 'rotation' or 'eq22' in 3D")
 
     @property
-    def conservative(self) -> bool:
+    def conservative(self) -> bool:  # type: ignore[override]
         return self.formulation is not MomentFormulation.EQ22
 
-    def terms(self, dofs: DofMap, q: ca.MX) -> LoadTerms:
+    def terms(self, ctx: AssemblyContext) -> LoadTerms:
+        dofs, q = ctx.dofs, ctx.q
         beam = dofs.beam
         dim = beam.dim
+        scale = ctx.param(self.param)
+        active = self.components(dim) != 0.0
+        m = self._moment(ctx)
+        # (moment component k, gradient g that turns, gradient t it turns towards): Eq. 21's structure
+        triples = ((2, 0, 1),) if dim == 2 else ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        if self.formulation is MomentFormulation.SECTION:
+            # the section's angle: r_Y measured from e_y, i.e. the angle of r_Y minus pi/2
+            return LoadTerms(work=scale * (m[2] * (section_angle(dofs, q, self.at, axis=1) - math.pi / 2)))
+        if self.conservative:
+            work = 0.0
+            for k, g, t in triples:
+                if active[k]:
+                    # the unwrapped angle of r_g in the plane normal to axis k, from axis g towards axis t
+                    work += m[k] * section_angle(dofs, q, self.at, axis=g, first=g, second=t)
+            return LoadTerms(work=scale * work)
         e, xi = beam.locate(self.at, "at")
         idx = dofs.element_dofs()[e].tolist()
         qe = q[idx]
@@ -164,27 +331,15 @@ class PointMoment:
         derivs = shape_values(beam.element, beam.geom, xi)[1 : 1 + dim]
         B = [ca.DM(expand(d, dim)) for d in derivs]
         grads = [b @ qe for b in B]
-        m = self.components(dim)
-        # (moment component k, gradient g that turns, gradient t it turns towards): Eq. 21's structure
-        triples = ((2, 0, 1),) if dim == 2 else ((0, 1, 2), (1, 2, 0), (2, 0, 1))
-        if self.formulation is MomentFormulation.SECTION:
-            # the section's angle: r_Y measured from e_y, i.e. the angle of r_Y minus pi/2
-            return LoadTerms(work=m[2] * (section_angle(dofs, q, self.at, axis=1) - math.pi / 2))
-        if self.conservative:
-            work = 0.0
-            for k, g, t in triples:
-                if m[k] != 0.0:
-                    # the unwrapped angle of r_g in the plane normal to axis k, from axis g towards axis t
-                    work += m[k] * section_angle(dofs, q, self.at, axis=g, first=g, second=t)
-            return LoadTerms(work=work)
         qe_force = 0.0
         for k, g, t in triples:
-            if m[k] != 0.0:
+            if active[k]:
                 rg, rt = grads[g], grads[t]
                 qe_force += m[k] * (B[g].T @ rt) / (ca.norm_2(rg) * ca.norm_2(rt))
         force = ca.MX.zeros(dofs.n_dofs)
-        force[idx] = qe_force
+        force[idx] = scale * qe_force
         return LoadTerms(force=force)
 
 
-Load = PointForce | PointMoment | Gravity
+# the scene kinds: adding a load kind is one class above and one line here
+LOADS: dict[str, type] = {cls.kind: cls for cls in (PointForce, PointMoment, Gravity)}

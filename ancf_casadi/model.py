@@ -1,10 +1,10 @@
-"""The model: a beam, its material, supports and loads, exposed as pure casadi Functions.
+"""The model: a beam, its material, supports and loads, and the partition of its coordinates.
 
 Unknowns ``x`` are the displacements of the free nodal coordinates from the straight reference (the
-supported components eliminated): ``q = q_ref + P x``.  Working in displacements keeps the round-off of the
-strains proportional to the strains themselves.  Every Function takes ``(x, lam, mat)``: the load
-factor ``lam`` scales every load and ``mat = [E, nu, k_s]`` is the material, both symbolic, so one
-graph serves a whole load path or parameter sweep.  The model holds no solver state.
+supported components eliminated): ``q = q_ref + P x`` (+ the supports' prescribed displacements).  Working
+in displacements keeps the round-off of the strains proportional to the strains themselves.  The model is
+a definition: it validates its input on construction and holds no graph and no solver state; its casadi
+Functions are built once by :func:`ancf_casadi.assembly.model_functions` (cached as ``Model.functions``).
 """
 
 from __future__ import annotations
@@ -12,35 +12,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import casadi as ca
 import numpy as np
 
-from .assembly import Scatter, mass_matrix, point_matrix
-from .constraints import Clamp, Pin, Prescribed, RotatingClamp, Symmetry
+from .assembly import ModelFunctions, Scatter, mass_matrix, model_functions
+from .constraints import Support
 from .dofs import DofMap
-from .kernel import element_kernel
-from .loads import Gravity, PointForce, PointMoment
+from .loads import Load
 from .materials import Material
 from .mesh import Beam
-from .rotation import section_angle
-from .shapes import expand, shape_values
+from .results import material_point, point, rotation
 
 
-@dataclass(frozen=True)
-class ModelFunctions:
-    """The casadi Functions of a model; inputs ``(x, lam, mat)`` unless said otherwise."""
+class ItemError(ValueError):
+    """An invalid support or load: the message names the parameter; ``group`` (``"constraints"`` or
+    ``"loads"``) and ``index`` say which item it is."""
 
-    potential: ca.Function  # -> total potential energy U - lam W (conservative part)
-    residual: ca.Function  # -> R = dU/dx - lam (dW/dx + P^T Q)
-    tangent: ca.Function  # -> K = dR/dx, sparse
-    strain_energy: ca.Function  # -> U
-    newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
-    # the same with the supported coordinates' displacements ``up`` (in ``Model.fixed`` order) as an input,
-    # for prescribed motions, each ``(x, up, lam, mat)``: -> (U, W) with W the loads' work at lam = 1;
-    # -> R; -> K.  Separate Functions, so that evaluating one does not pay for the others.
-    energy_up: ca.Function
-    residual_up: ca.Function
-    tangent_up: ca.Function
+    def __init__(self, group: str, index: int, exc: ValueError):
+        super().__init__(str(exc))
+        self.group, self.index = group, index
 
 
 @dataclass(frozen=True)
@@ -50,8 +39,9 @@ class Model:
     Args:
         beam: the meshed beam.
         material: its material (the law must match the element's dimension).
-        constraints: clamps and pins.
-        loads: point forces, point moments and gravity, all scaled by the load factor.
+        constraints: supports (:class:`~ancf_casadi.constraints.Support`): clamps, pins, prescribed motion.
+        loads: loads (:class:`~ancf_casadi.loads.Load`), all scaled by the load factor; a load's ``param``
+            names a model parameter (a symbolic input of the Functions, default value 1).
         threads: evaluate the element kernels on this many threads (worth it for large elements such as
             ``shen``: about 1.9x on 2 cores; the small planar kernels are faster serial).
     """
@@ -78,19 +68,20 @@ class Model:
                 f"element {el.name!r} is {el.dim}D"
             )
         dofs = self.dofs
-        for c in self.constraints:
-            if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed, RotatingClamp)):
-                raise ValueError(f"constraints: unknown constraint {c!r}")
-            c.fixed_dofs(dofs)
-        for load in self.loads:
-            if isinstance(load, Gravity):
-                load.validate(dofs)
-                if self.material.density is None:
-                    raise ValueError("density: gravity needs the material's density")
-            elif isinstance(load, (PointForce, PointMoment)):
-                load.validate(dofs)
-            else:
-                raise ValueError(f"loads: unknown load {load!r}")
+        for i, c in enumerate(self.constraints):
+            if not isinstance(c, Support):
+                raise ItemError("constraints", i, ValueError(f"constraints: unknown constraint {c!r}"))
+            try:
+                c.fixed_dofs(dofs)
+            except ValueError as exc:
+                raise ItemError("constraints", i, exc) from None
+        for i, load in enumerate(self.loads):
+            if not isinstance(load, Load):
+                raise ItemError("loads", i, ValueError(f"loads: unknown load {load!r}"))
+            try:
+                load.validate(dofs, self.material)
+            except ValueError as exc:
+                raise ItemError("loads", i, exc) from None
 
     # ---- numbering -------------------------------------------------------------------------------
     @cached_property
@@ -100,29 +91,6 @@ class Model:
     @cached_property
     def q_ref(self) -> np.ndarray:
         return self.dofs.reference()
-
-    @cached_property
-    def u_fixed(self) -> np.ndarray:
-        """Displacements of the supported coordinates (zero but where prescribed)."""
-        u = np.zeros(self.dofs.n_dofs)
-        for c in self.constraints:
-            if isinstance(c, Prescribed):
-                for i, v in c.displacements(self.dofs).items():
-                    u[i] = v
-        return u
-
-    def prescribed_motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(displacement, velocity, acceleration) of the supported coordinates at time t (``fixed`` order)."""
-        u, v, a = self.u_fixed.copy(), np.zeros(self.dofs.n_dofs), np.zeros(self.dofs.n_dofs)
-        for c in self.constraints:
-            if isinstance(c, RotatingClamp):
-                for i, (ui, vi, ai) in c.motion(self.dofs, t).items():
-                    u[i], v[i], a[i] = ui, vi, ai
-        return u[self.fixed], v[self.fixed], a[self.fixed]
-
-    @property
-    def moving_supports(self) -> bool:
-        return any(isinstance(c, RotatingClamp) for c in self.constraints)
 
     @cached_property
     def fixed(self) -> np.ndarray:
@@ -146,127 +114,104 @@ class Model:
         return idx
 
     @property
-    def x_ref(self) -> np.ndarray:
-        """The unknowns of the reference configuration (zero displacement)."""
-        return np.zeros(self.n_free)
-
-    @property
     def x_scale(self) -> np.ndarray:
         return self.dofs.scales()[self.free]
 
+    # ---- supports --------------------------------------------------------------------------------
+    def _motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        n = self.dofs.n_dofs
+        u, v, a = np.zeros(n), np.zeros(n), np.zeros(n)
+        for c in self.constraints:
+            for i, (ui, vi, ai) in c.motion(self.dofs, t).items():
+                u[i], v[i], a[i] = ui, vi, ai
+        return u, v, a
+
+    @cached_property
+    def u_fixed(self) -> np.ndarray:
+        """Displacements of all coordinates that the supports prescribe at t = 0 (zero elsewhere)."""
+        return self._motion(0.0)[0]
+
+    def prescribed_motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(displacement, velocity, acceleration) of the supported coordinates at time t (``fixed`` order)."""
+        u, v, a = self._motion(t)
+        return u[self.fixed], v[self.fixed], a[self.fixed]
+
+    @property
+    def moving_supports(self) -> bool:
+        return any(c.moving for c in self.constraints)
+
+    # ---- loads and parameters --------------------------------------------------------------------
+    @cached_property
+    def parameters(self) -> tuple[str, ...]:
+        """Names of the model parameters (the loads' ``param``), in order of first use."""
+        names: list[str] = []
+        for load in self.loads:
+            if load.param is not None and load.param not in names:
+                names.append(load.param)
+        return tuple(names)
+
+    @property
+    def n_params(self) -> int:
+        return len(self.parameters)
+
+    @property
+    def p_default(self) -> np.ndarray:
+        """Default values of the parameters (1: the loads as given)."""
+        return np.ones(self.n_params)
+
     @property
     def conservative(self) -> bool:
-        return all(not isinstance(ld, PointMoment) or ld.conservative for ld in self.loads)
+        return all(ld.conservative for ld in self.loads)
+
+    @property
+    def time_dependent(self) -> bool:
+        """Whether a load depends on time (a history)."""
+        return any(ld.time_dependent for ld in self.loads)
 
     @property
     def mat(self) -> list[float]:
         return self.material.params
 
     def full(self, x) -> np.ndarray:
-        """All nodal coordinates from the free displacements ``x``."""
+        """All nodal coordinates from the free displacements ``x`` (supports at their t = 0 values)."""
         q = self.q_ref + self.u_fixed
         q[self.free] += np.asarray(x, dtype=float).ravel()
         return q
 
-    # ---- graphs ----------------------------------------------------------------------------------
+    def full_at(self, x, t: float) -> np.ndarray:
+        """All nodal coordinates from ``x`` with the supports at their prescribed position at time t."""
+        q = self.q_ref.copy()
+        q[self.fixed] += self.prescribed_motion(t)[0]
+        q[self.free] += np.asarray(x, dtype=float).ravel()
+        return q
+
+    # ---- graphs (built in :mod:`ancf_casadi.assembly`) ---------------------------------------------
     @cached_property
     def scatter(self) -> Scatter:
         return Scatter.build(self.dofs.element_dofs(), self.free_index, self.n_free)
 
     @cached_property
     def functions(self) -> ModelFunctions:
-        beam, el = self.beam, self.beam.element
-        n_el, n_e = beam.n_elements, el.n_dofs
-        x = ca.MX.sym("x", self.n_free)
-        lam = ca.MX.sym("lam")
-        mat = ca.MX.sym("mat", 3)
-        up = ca.MX.sym("up", self.fixed.size)
-        P = ca.DM.triplet(
-            self.free.tolist(), list(range(self.n_free)), ca.DM.ones(self.n_free), self.dofs.n_dofs, self.n_free
-        )
-        Pf = ca.DM.triplet(
-            self.fixed.tolist(),
-            list(range(self.fixed.size)),
-            ca.DM.ones(self.fixed.size),
-            self.dofs.n_dofs,
-            self.fixed.size,
-        )
-        u = Pf @ up + P @ x
-        q = ca.DM(self.q_ref) + u
-        # elastic part: the element kernel mapped over the mesh, scattered
-        kernel = element_kernel(el, self.material.law)
-        ue = ca.reshape(u[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
-        geom = ca.DM(beam.geom)
-
-        def mapped(f: ca.Function) -> ca.Function:
-            return f.map(n_el, "thread", self.threads) if self.threads > 1 else f.map(n_el)
-
-        strain = ca.sum2(mapped(kernel.energy)(ue, geom, mat))
-        _, g_e = mapped(kernel.gradient)(ue, geom, mat)
-        h_e = mapped(kernel.hessian)(ue, geom, mat)
-        sc = self.scatter
-        grad = sc.grad @ ca.vec(g_e)
-        hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))
-        # loads
-        work: ca.MX = ca.MX(0)
-        force = ca.MX.zeros(self.dofs.n_dofs)
-        for load in self.loads:
-            terms = (
-                load.terms(self.dofs, q, self.material.density)
-                if isinstance(load, Gravity)
-                else load.terms(self.dofs, q)
-            )
-            work = work + terms.work
-            if terms.force is not None:
-                force = force + terms.force
-        load_grad = ca.gradient(work, x) + P.T @ force
-        load_jac = ca.jacobian(load_grad, x)
-        residual = grad - lam * load_grad
-        tangent = hess - lam * load_jac
-        gen_in, gen_names = [x, up, lam, mat], ["x", "up", "lam", "mat"]
-        energy_up = ca.Function("energy_up", gen_in, [strain, work], gen_names, ["U", "W"])
-        residual_up = ca.Function("residual_up", gen_in, [residual], gen_names, ["R"])
-        tangent_up = ca.Function("tangent_up", gen_in, [tangent], gen_names, ["K"])
-        # the model's own supports: up fixed at the model's values
-        x, lam, mat = ca.MX.sym("x", self.n_free), ca.MX.sym("lam"), ca.MX.sym("mat", 3)
-        upv = ca.DM(self.u_fixed[self.fixed])
-        U, W = energy_up(x, upv, lam, mat)
-        R = residual_up(x, upv, lam, mat)
-        K = tangent_up(x, upv, lam, mat)
-        inputs, names = [x, lam, mat], ["x", "lam", "mat"]
-        dx = -ca.solve(K, R, "csparse")
-        return ModelFunctions(
-            potential=ca.Function("potential", inputs, [U - lam * W], names, ["Pi"]),
-            residual=ca.Function("residual", inputs, [R], names, ["R"]),
-            tangent=ca.Function("tangent", inputs, [K], names, ["K"]),
-            strain_energy=ca.Function("strain_energy", inputs, [U], names, ["U"]),
-            newton_step=ca.Function("newton_step", inputs, [R, dx], names, ["R", "dx"]),
-            energy_up=energy_up,
-            residual_up=residual_up,
-            tangent_up=tangent_up,
-        )
+        """The model's casadi Functions, built once (:func:`ancf_casadi.assembly.model_functions`)."""
+        return model_functions(self)
 
     @cached_property
-    def mass(self) -> ca.DM:
-        """Consistent mass matrix over all coordinates (needs the density)."""
+    def mass(self):
+        """Consistent mass matrix over all coordinates (sparse DM; needs the density)."""
         if self.material.density is None:
             raise ValueError("density: the mass matrix needs the material's density")
         return mass_matrix(self.dofs, self.material.density)
 
-    # ---- post-processing -------------------------------------------------------------------------
+    # ---- post-processing (:mod:`ancf_casadi.results`) ------------------------------------------------
     def rotation(self, q, x: float) -> float:
         """Angle (rad) of r_X in the X–Y plane at the centreline point X, unwrapped from the root."""
-        return float(section_angle(self.dofs, np.asarray(q, dtype=float), x))
+        return float(rotation(self.dofs, q, [x])[0])
 
     def material_point(self, q, x: float, y: float = 0.0, z: float = 0.0) -> np.ndarray:
         """Position of the material point (X, Y, Z) for nodal coordinates ``q``."""
-        beam = self.beam
-        e, xi = beam.locate(x)
-        s = shape_values(beam.element, beam.geom, xi, y, z)[0]
-        return expand(s, beam.dim) @ np.asarray(q, dtype=float)[self.dofs.element_dofs()[e]]
+        return material_point(self.dofs, q, x, y, z)
 
     def point(self, q, x: float) -> tuple[np.ndarray, np.ndarray]:
         """(position, r_X) of the centreline point X = ``x`` for nodal coordinates ``q``."""
-        idx, s, s_x = point_matrix(self.dofs, x)
-        qe = np.asarray(q, dtype=float)[idx]
-        return s @ qe, s_x @ qe
+        pos, r_x = point(self.dofs, q, [x])
+        return pos[0], r_x[0]

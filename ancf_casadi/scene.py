@@ -1,25 +1,27 @@
 """Scene files (TOML): a beam, its material, supports, loads and the analysis to run.
 
 The format is documented in the README.  Every error names the offending key (``beam.elements``,
-``load[1].value``) and is raised before any graph is built.
+``load[1].value``) and is raised before any graph is built.  Supports and loads are read through the
+registries :data:`ancf_casadi.constraints.SUPPORTS` and :data:`ancf_casadi.loads.LOADS`: a ``kind`` names
+a class, the other keys are its fields, and the model validates them (its errors come back under the key).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .constraints import Clamp, Pin, Prescribed, Symmetry
-from .dofs import DofMap
-from .loads import Gravity, PointForce, PointMoment
+from .constraints import SUPPORTS
+from .loads import LOADS
 from .materials import Material, paper_shear_factor
 from .mesh import Beam
-from .model import Model
+from .model import ItemError, Model
 from .solvers.continuation import ArcLength, LoadControl
 from .solvers.dynamics import BDF2, HHT, RK4, Adaptive, GeneralizedAlpha, Newmark, RadauIIA, Rayleigh
 from .solvers.statics import Ipopt, Newton, solve_static
@@ -133,56 +135,41 @@ def _material(data: dict) -> Material:
         raise _reraise("material", exc, {}) from None
 
 
-def _constraint(i: int, data: dict):
-    where = f"constraint[{i}]"
-    d = _table(data, where, {"kind", "at", "preset", "free", "component", "value"}, {"kind"})
-    kind = d["kind"]
+def _frozen(value):
+    """TOML arrays as tuples (loads and supports are hashable frozen dataclasses)."""
+    if isinstance(value, list):
+        return tuple(_frozen(v) for v in value)
+    return value
+
+
+def _from_registry(where: str, data: dict, registry: dict[str, type], what: str):
+    """An instance of the registered class of ``data["kind"]``, its keys the class's fields (the class
+    validates the values; its errors come back under the key)."""
+    if not isinstance(data, dict):
+        raise SceneError(f"{where}: must be a table")
+    if "kind" not in data:
+        raise SceneError(f"{where}.kind: missing")
+    kind = data["kind"]
+    cls = registry.get(kind) if isinstance(kind, str) else None
+    if cls is None:
+        raise SceneError(f"{where}.kind: unknown {what} {kind!r}; known: {', '.join(registry)}")
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    required = {f.name for f in fields if f.default is MISSING and f.default_factory is MISSING}
+    _table(data, where, {"kind"} | {f.name for f in fields}, required)
     try:
-        if kind == "prescribed":
-            for key in ("at", "component", "value"):
-                if key not in d:
-                    raise SceneError(f"{where}.{key}: missing")
-            return Prescribed(d["at"], d["component"], d["value"])
-        extra = {"component", "value"} & set(d)
-        if extra:
-            raise SceneError(f"{where}.{sorted(extra)[0]}: only a prescribed constraint takes this key")
-        if kind == "clamp":
-            free = d.get("free", ())
-            if not isinstance(free, (list, tuple)) or not all(isinstance(s, str) for s in free):
-                raise SceneError(f"{where}.free: must be a list of strings like 'r_Y-.y'")
-            return Clamp(d.get("at", 0.0), d.get("preset", "full"), tuple(free))
-        extra = {"preset", "free"} & set(d)
-        if extra:
-            raise SceneError(f"{where}.{sorted(extra)[0]}: only a clamp takes this key")
-        if kind == "pin":
-            return Pin(d.get("at", 0.0))
-        if kind == "symmetry":
-            return Symmetry()
-    except ValueError as exc:
-        if isinstance(exc, SceneError):
-            raise
+        return cls(**{k: _frozen(v) for k, v in data.items() if k != "kind"})
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, TypeError):
+            raise SceneError(f"{where}: {exc}") from None
         raise _reraise(where, exc, {}) from None
-    raise SceneError(f"{where}.kind: unknown constraint {kind!r}; known: clamp, pin, symmetry, prescribed")
+
+
+def _constraint(i: int, data: dict):
+    return _from_registry(f"constraint[{i}]", data, SUPPORTS, "constraint")
 
 
 def _load(i: int, data: dict, table: str = "load"):
-    where = f"{table}[{i}]"
-    d = _table(data, where, {"kind", "at", "value", "formulation"}, {"kind", "value"})
-    kind = d["kind"]
-    if kind in ("force", "moment") and "at" not in d:
-        raise SceneError(f"{where}.at: missing")
-    if kind == "force":
-        return PointForce(d["at"], d["value"])
-    if kind == "moment":
-        try:
-            return PointMoment(d["at"], d["value"], d.get("formulation", "rotation"))
-        except ValueError as exc:
-            raise _reraise(where, exc, {}) from None
-    if kind == "gravity":
-        if "at" in d:
-            raise SceneError(f"{where}.at: gravity acts on the whole beam; remove 'at'")
-        return Gravity(d["value"])
-    raise SceneError(f"{where}.kind: unknown load {kind!r}; known: force, moment, gravity")
+    return _from_registry(f"{table}[{i}]", data, LOADS, "load")
 
 
 DYNAMIC_KEYS = {
@@ -311,39 +298,37 @@ def scene_from_dict(data: dict) -> Scene:
         if isinstance(analysis, StaticAnalysis)
         else getattr(getattr(analysis, "method", None), "corrector", None)
     )
-    if isinstance(corrector, Ipopt):
-        for i, ld in enumerate(loads):
-            if isinstance(ld, PointMoment) and not ld.conservative:
+    for table, items in (("load", loads), ("preload", preloads)):
+        for i, ld in enumerate(items):
+            if isinstance(corrector, Ipopt) and table == "load" and not ld.conservative:
                 raise SceneError(f"load[{i}].formulation: 'eq22' is not conservative; use solver = 'newton'")
-    dofs = DofMap(beam)
+            if ld.time_dependent and (table == "preload" or not isinstance(analysis, DynamicAnalysis)):
+                raise SceneError(f"{table}[{i}].history: a history needs a dynamic analysis; give 'value'")
     if isinstance(analysis, PathAnalysis) and analysis.monitor is not None:
         try:
             beam.locate(analysis.monitor, "monitor")
         except ValueError as exc:
             raise _reraise("analysis", exc, {}) from None
-    if material.law.dim != beam.dim:
-        raise SceneError(
-            f"material.law: {material.law.value!r} is for {material.law.dim}D elements; "
-            f"element {beam.element.name!r} is {beam.dim}D"
-        )
-    for i, c in enumerate(constraints):
-        try:
-            c.fixed_dofs(dofs)
-        except ValueError as exc:
-            raise _reraise(f"constraint[{i}]", exc, {}) from None
-    for table, items in (("load", loads), ("preload", preloads)):
-        for i, ld in enumerate(items):
-            try:
-                ld.validate(dofs)
-            except ValueError as exc:
-                raise _reraise(f"{table}[{i}]", exc, {}) from None
-            if isinstance(ld, Gravity) and material.density is None:
-                raise SceneError(f"material.density: {table}[{i}] (gravity) needs the density")
-    try:
-        model = Model(beam, material, constraints, loads)
-    except ValueError as exc:
-        raise SceneError(f"scene: {exc}") from None
+    model = _model(beam, material, constraints, loads, "load")
+    _model(beam, material, constraints, preloads, "preload")
     return Scene(model, analysis, tuple(preloads))
+
+
+def _model(beam: Beam, material: Material, constraints: list, loads: list, table: str) -> Model:
+    """The model, its validation errors under the scene's keys."""
+    try:
+        return Model(beam, material, constraints, loads)
+    except ItemError as exc:
+        where = f"constraint[{exc.index}]" if exc.group == "constraints" else f"{table}[{exc.index}]"
+        param, _, rest = str(exc).partition(":")
+        if param == "density":
+            raise SceneError(f"material.density: {where}{rest}") from None
+        raise _reraise(where, exc, {}) from None
+    except ValueError as exc:
+        param, _, _ = str(exc).partition(":")
+        if param in ("law", "density"):
+            raise _reraise("material", exc, {}) from None
+        raise SceneError(f"scene: {exc}") from None
 
 
 def _list(value, name: str) -> list:

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .results import displacement_table, point_record
+
+if TYPE_CHECKING:
+    from .model import Model
 
 
 class Status(enum.Enum):
@@ -54,7 +60,7 @@ class StepResult:
 class StaticSolution:
     """An equilibrium of ``model`` at load factor ``lam``."""
 
-    model: object
+    model: Model
     x: np.ndarray
     lam: float
     status: Status
@@ -71,19 +77,11 @@ class StaticSolution:
 
     def point(self, x: float) -> dict:
         """Position, displacement and rotation (rad, of r_X in the X–Y plane, unwrapped from the root) at X."""
-        pos, _ = self.model.point(self.q, x)
-        ref, _ = self.model.point(self.model.q_ref, x)
-        return {
-            "X": float(x),
-            "position": pos.tolist(),
-            "displacement": (pos - ref).tolist(),
-            "rotation": self.model.rotation(self.q, x),
-        }
+        return point_record(self.model, self.q, x)
 
     def tip(self) -> dict:
         return self.point(self.model.beam.length)
 
     def history_points(self, x: float) -> np.ndarray:
         """Displacement of the centreline point X at every recorded iteration, (n_iter, dim)."""
-        ref, _ = self.model.point(self.model.q_ref, x)
-        return np.array([self.model.point(self.model.full(h), x)[0] - ref for h in self.history])
+        return displacement_table(self.model, [self.model.full(h) for h in self.history], x)[0]

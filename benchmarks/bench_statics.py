@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import ancf_casadi as ac  # noqa: E402
@@ -56,9 +58,9 @@ def run(repeats: int = 5) -> list[dict]:
                 ipopt = ac.Ipopt().prepare(model)
                 solver_s = time.perf_counter() - t0
                 newton = ac.Newton().prepare(model)
-                res = ipopt.solve(model.x_ref, 1.0)
-                ipopt_s = _median_time(lambda ipopt=ipopt, model=model: ipopt.solve(model.x_ref, 1.0), repeats)
-                newton_s = _median_time(lambda newton=newton, model=model: newton.solve(model.x_ref, 1.0), repeats)
+                res = ipopt.solve(np.zeros(model.n_free), 1.0)
+                ipopt_s = _median_time(lambda ipopt=ipopt, model=model: ipopt.solve(np.zeros(model.n_free), 1.0), repeats)
+                newton_s = _median_time(lambda newton=newton, model=model: newton.solve(np.zeros(model.n_free), 1.0), repeats)
                 rows.append(
                     {
                         "element": element,

@@ -47,7 +47,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
         for n in meshes:
             m = model(element, n, alphas[-1])
             t0 = time.process_time()
-            x = m.x_ref
+            x = np.zeros(m.n_free)
             prepared = ac.Newton().prepare(m)
             solved = []
             lam = 0.0

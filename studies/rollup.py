@@ -41,7 +41,7 @@ def roll(element: str, n: int, ks=KS) -> tuple[list[dict], list[np.ndarray], flo
     m = model(element, n)
     prepared = ac.Newton().prepare(m)
     t0 = time.process_time()
-    x, lam, rows, shapes = m.x_ref, 0.0, [], []
+    x, lam, rows, shapes = np.zeros(m.n_free), 0.0, [], []
     for k in ks:
         sol = ac.solve_static(m, prepared=prepared, lam=k, x0=x, lam0=lam)
         x, lam = sol.x, sol.lam

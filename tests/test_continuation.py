@@ -68,7 +68,7 @@ def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
 def test_best_planar_element_reaches_the_elastica_with_10_elements():
     """Done-when of the large-rotation work: within 6e-4 at P L^2/EI = 1, 2, 5, 10 with 10 elements."""
     m = elastica.model("cable5", 10, 10.0)
-    x, lam = m.x_ref, 0.0
+    x, lam = np.zeros(m.n_free), 0.0
     for alpha in (1.0, 2.0, 5.0, 10.0):
         sol = ac.solve_static(m, ac.Newton(), lam=alpha / 10.0, x0=x, lam0=lam)
         x, lam = sol.x, sol.lam

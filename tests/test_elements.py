@@ -157,10 +157,10 @@ def test_declared_quadrature_is_exact(el, rng):
     """The declared Gauss rule integrates a polynomial energy exactly: two more points change nothing.  The
     cables' curvature is rational: there the rule is accurate to 1e-6 at strains of about a percent."""
     law = law_for(el)
-    u = (0.05 if el.density is None else 0.01) * rng.normal(size=el.n_dofs)
+    u = (0.05 if el.energy_density is None else 0.01) * rng.normal(size=el.n_dofs)
     exact = float(strain_energy(el, law)(u, GEOM, MAT))
     richer = float(strain_energy(el, law, tuple(n + 2 for n in el.quadrature))(u, GEOM, MAT))
-    polynomial = el.density is None or hasattr(el.density, "rules")
+    polynomial = el.energy_density is None or hasattr(el.energy_density, "rules")
     assert abs(exact - richer) <= (1e-12 if polynomial else 1e-6) * abs(richer)
 
 

@@ -23,8 +23,8 @@ def test_mapped_assembly_equals_element_loop(rng):
     model = slender_ne(n=3)
     x = 1e-3 * rng.normal(size=model.n_free)
     f = model.functions
-    R = np.array(f.residual(x, 0.0, model.mat)).ravel()
-    K = np.array(ca.densify(f.tangent(x, 0.0, model.mat)))
+    R = np.array(f.residual(x, 0.0, model.mat, 0.0, model.p_default)).ravel()
+    K = np.array(ca.densify(f.tangent(x, 0.0, model.mat, 0.0, model.p_default)))
     k = element_kernel(model.beam.element, model.material.law)
     u = model.full(x) - model.q_ref
     g_full = np.zeros(model.dofs.n_dofs)
@@ -46,13 +46,13 @@ def test_tangent_is_jacobian_of_residual(rng):
     model = slender_ne(n=2, load=ac.PointMoment(1.0, -10.0))
     f = model.functions
     x = 1e-3 * rng.normal(size=model.n_free)
-    K = np.array(ca.densify(f.tangent(x, 1.0, model.mat)))
+    K = np.array(ca.densify(f.tangent(x, 1.0, model.mat, 0.0, model.p_default)))
     d = 1e-7
     fd = np.column_stack(
         [
             (
-                np.array(f.residual(x + d * e, 1.0, model.mat)).ravel()
-                - np.array(f.residual(x - d * e, 1.0, model.mat)).ravel()
+                np.array(f.residual(x + d * e, 1.0, model.mat, 0.0, model.p_default)).ravel()
+                - np.array(f.residual(x - d * e, 1.0, model.mat, 0.0, model.p_default)).ravel()
             )
             / (2 * d)
             for e in np.eye(model.n_free)
@@ -155,13 +155,13 @@ def test_thick_beam_buckles_sideways_in_full_3d():
     planar = ac.solve_static(full, ac.Newton())  # from the straight beam, Newton stays in the plane
     assert abs(planar.tip()["position"][2]) < 1e-12
     np.testing.assert_allclose(planar.tip()["position"], ac.solve_static(sym).tip()["position"], atol=1e-9)
-    K = np.array(ca.densify(full.functions.tangent(planar.x, 1.0, full.mat)))
+    K = np.array(ca.densify(full.functions.tangent(planar.x, 1.0, full.mat, 0.0, full.p_default)))
     d = full.x_scale
     assert np.linalg.eigvalsh(K * d[:, None] * d[None, :]).min() < 0  # unstable in 3D
     buckled = ac.solve_static(full, ac.Ipopt())
     assert abs(buckled.tip()["position"][2]) > 0.05
     pi = full.functions.potential
-    assert float(pi(buckled.x, 1.0, full.mat)) < float(pi(planar.x, 1.0, full.mat))
+    assert float(pi(buckled.x, 1.0, full.mat, 0.0, full.p_default)) < float(pi(planar.x, 1.0, full.mat, 0.0, full.p_default))
 
 
 def test_tip_moment_bends_into_circular_arc_with_mesh_convergence():

@@ -26,26 +26,32 @@ class Element:
         coordinates: the nodal coordinate names of one node (each a vector of length ``dim``).
         shape: the shape functions, one per (node, coordinate) in node-major order.
         quadrature: Gauss points along X, Y (and Z) used for the strain energy.
+        clamp_fixes: the coordinates a ``full`` clamp fixes (``None``: all of them).  A clamp fixes position
+            and orientation (and, for the elements with a section, the section), never a curvature, so
+            ``cable5`` declares ``("r", "r_X")``.
         paper_clamp_free: components left free by the paper's clamp (REPRODUCTION.md).
         label: the name used in the paper's tables.
         description: what the element is for.
-        density: its strain energy density ``(field, law, mat) -> psi``; ``None`` is the continuum
+        energy_density: its strain energy density ``(field, law, mat) -> psi``; ``None`` is the continuum
             St. Venant–Kirchhoff density of the paper (:mod:`ancf_casadi.energies`).
         element_energy: an element-level energy ``(element, law, u, geom, mat, points, weights) -> U``
-            that replaces the quadrature of ``density`` (enhanced strains condensed per element).
+            that replaces the quadrature of ``energy_density`` (enhanced strains condensed per element).
+
+    Every field takes part in equality and hashing, the functions by identity: a variant made with
+    ``dataclasses.replace`` that changes only the energy is another element (and gets its own kernels).
     """
 
     name: str
     dim: int
     coordinates: tuple[str, ...]
-    shape: ShapeFn = field(repr=False, compare=False)
+    shape: ShapeFn = field(repr=False)
     quadrature: tuple[int, ...]
     paper_clamp_free: tuple[str, ...] = ()
     label: str = ""
     description: str = ""
-    density: Callable | None = field(default=None, repr=False, compare=False)
-    element_energy: Callable | None = field(default=None, repr=False, compare=False)
-    nodes: int = 2
+    energy_density: Callable | None = field(default=None, repr=False)
+    element_energy: Callable | None = field(default=None, repr=False)
+    clamp_fixes: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         if self.dim not in (2, 3):
@@ -58,9 +64,21 @@ class Element:
             name, axis = split_component(spec)
             if name not in self.coordinates or axis >= self.dim:
                 raise ValueError(f"paper_clamp_free: {spec!r} is not a component of element {self.name!r}")
+        if self.clamp_fixes is not None:
+            object.__setattr__(self, "clamp_fixes", tuple(self.clamp_fixes))
+            for name in self.clamp_fixes:
+                if name not in self.coordinates:
+                    raise ValueError(f"clamp_fixes: {name!r} is not a coordinate of element {self.name!r}")
 
-    def __hash__(self) -> int:
-        return hash((self.name, self.dim, self.coordinates, self.quadrature))
+    @property
+    def nodes(self) -> int:
+        """Nodes per element: every element here has two."""
+        return 2
+
+    @property
+    def clamped_coordinates(self) -> tuple[str, ...]:
+        """The coordinates a ``full`` clamp fixes."""
+        return self.coordinates if self.clamp_fixes is None else self.clamp_fixes
 
     @property
     def parsed(self) -> tuple[Coordinate, ...]:

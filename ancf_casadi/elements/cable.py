@@ -23,5 +23,5 @@ CABLE = Element(
     quadrature=(5, 1),
     label="cable",
     description="planar Euler–Bernoulli ANCF cable (axial strain + curvature); for slender scenes",
-    density=euler_bernoulli,
+    energy_density=euler_bernoulli,
 )

@@ -21,8 +21,8 @@ CABLE5 = Element(
     coordinates=("r", "r_X", "r_XX"),
     shape=_shape,
     quadrature=(7, 1),
-    paper_clamp_free=("r_XX.x", "r_XX.y"),  # a clamp fixes position and slope, not the curvature
+    clamp_fixes=("r", "r_X"),  # a clamp fixes position and slope, never the curvature r_XX
     label="cable-5",
     description="planar Euler–Bernoulli ANCF cable with r_XX (quintic); most accurate for slender large rotation",
-    density=euler_bernoulli,
+    energy_density=euler_bernoulli,
 )

@@ -20,5 +20,5 @@ NE_ANS = replace(
     name="ne_ans",
     label="NE-ANS",
     description="NE with an assumed eps_y sampled at the nodes: far less thickness locking when sections rotate",
-    density=assumed_strain(AssumedStrain("eps_y", (0.0, 1.0))),
+    energy_density=assumed_strain(AssumedStrain("eps_y", (0.0, 1.0))),
 )

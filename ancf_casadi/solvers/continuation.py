@@ -25,7 +25,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..model import Model
 from ..progress import Progress
+from ..results import displacement_table, pad3
 from ..solution import Status
 from .statics import Ipopt, Newton, _scaling
 
@@ -102,7 +104,7 @@ class Event:
 
 @dataclass(frozen=True)
 class PathSolution:
-    model: object
+    model: Model
     points: tuple[PathPoint, ...]
     events: tuple[Event, ...]
     status: Status
@@ -120,19 +122,17 @@ class PathSolution:
         (default: the tip); the rotation is unwrapped along the beam."""
         m = self.model
         x = m.beam.length if x is None else x
-        ref, _ = m.point(m.q_ref, x)
+        disp, rot = displacement_table(m, [m.full(p.x) for p in self.points], x)
         rows = []
-        for p in self.points:
-            q = m.full(p.x)
-            pos, _ = m.point(q, x)
-            u = [*(pos - ref), 0.0, 0.0][:3]
+        for p, d, r in zip(self.points, disp, rot, strict=True):
+            u = pad3(d)
             rows.append(
                 {
                     "lambda": p.lam,
                     "tip_ux": u[0],
                     "tip_uy": u[1],
-                    "tip_uz": u[2] if m.beam.dim == 3 else 0.0,
-                    "tip_rotation": m.rotation(q, x),
+                    "tip_uz": u[2],
+                    "tip_rotation": float(r),
                     "stable": p.stable,
                 }
             )
@@ -142,7 +142,7 @@ class PathSolution:
 class _Tools:
     """The casadi Functions of one model used along a path (built once)."""
 
-    def __init__(self, model):
+    def __init__(self, model: Model):
         f = model.functions
         self.model = model
         self.d, self.s = _scaling(model)
@@ -154,8 +154,9 @@ class _Tools:
         zp, lp = ca.MX.sym("zp", n), ca.MX.sym("lp")
         D = ca.diag(ca.DM(self.d))
         x = ca.DM(self.d) * z
-        R = self.s * (D @ f.residual(x, lam, mat))
-        K = self.s * (D @ f.tangent(x, lam, mat) @ D)
+        t, p = 0.0, ca.DM(model.p_default)  # a static path: t = 0, the parameters at their defaults
+        R = self.s * (D @ f.residual(x, lam, mat, t, p))
+        K = self.s * (D @ f.tangent(x, lam, mat, t, p) @ D)
         R_lam = ca.jacobian(R, lam)
         c = ca.dot(tz, z - zp) + tl * (lam - lp)
         J = ca.blockcat([[K, R_lam], [tz.T, tl]])
@@ -198,7 +199,7 @@ def _arc_correct(tools: _Tools, opt: ArcLength, z, lam, tz, tl, w):
 
 
 def continue_path(
-    model,
+    model: Model,
     method: ArcLength | LoadControl | None = None,
     lam_end: float = 1.0,
     x0=None,
@@ -227,7 +228,7 @@ def _arc_length(model, opt: ArcLength, tools: _Tools, lam_end, x0, lam0, progres
     t0 = time.perf_counter()
     d, w = tools.d, opt.load_weight
     sign = 1.0 if lam_end > lam0 else -1.0
-    x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
+    x = np.zeros(model.n_free) if x0 is None else np.asarray(x0, dtype=float).copy()
     z, lam = x / d, lam0
     points = [PathPoint(lam, x.copy(), tools.min_eig(z, lam), 0)]
     events: list[Event] = []
@@ -304,7 +305,7 @@ def _load_control(model, opt: LoadControl, tools: _Tools, lam_end, x0, lam0, pro
     build_s += time.perf_counter() - t0
     t0 = time.perf_counter()
     d = tools.d
-    x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
+    x = np.zeros(model.n_free) if x0 is None else np.asarray(x0, dtype=float).copy()
     points = [PathPoint(lam0, x.copy(), tools.min_eig(x / d, lam0), 0)]
     events: list[Event] = []
     status, detail = Status.CONVERGED, ""

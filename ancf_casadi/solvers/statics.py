@@ -1,6 +1,6 @@
 """Statics: minimise the total potential energy with IPOPT (exact sparse Hessian), or Newton on R = 0.
 
-Both work in scaled variables ``z = (x - x_ref) / d`` (``d`` = beam length for positions, 1 for
+Both work in scaled variables ``z = x / d`` (``d`` = beam length for positions, 1 for
 gradients) on the scaled objective ``s * Pi`` with ``s = L / (E I)``: a scaled gradient of 1 is then a
 generalised force of ``E I / L^2``, the force that bends the beam by about its length.  Raw ANCF energies
 (E = 2e11 Pa) leave IPOPT far from its tolerances; scaled, it stops on ``tol`` in a few iterations.
@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..model import Model
 from ..solution import SolveError, StaticSolution, Status, StepResult
 
 
-def _scaling(model) -> tuple[np.ndarray, float]:
+def _scaling(model: Model) -> tuple[np.ndarray, float]:
     beam = model.beam
     d = model.x_scale
     s = beam.length / (model.material.E * beam.second_moment)
@@ -77,7 +78,7 @@ class Ipopt:
     print_level: int = 0
     record_history: bool = False
 
-    def prepare(self, model) -> PreparedIpopt:
+    def prepare(self, model: Model) -> PreparedIpopt:
         if not model.conservative:
             raise ValueError(
                 "loads: a non-conservative load (moment formulation 'eq22') has no potential to "
@@ -87,7 +88,7 @@ class Ipopt:
 
 
 class PreparedIpopt:
-    def __init__(self, options: Ipopt, model):
+    def __init__(self, options: Ipopt, model: Model):
         self.options, self.model = options, model
         f = model.functions
         d, s = _scaling(model)
@@ -95,11 +96,12 @@ class PreparedIpopt:
         z = ca.MX.sym("z", model.n_free)
         p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
         lam, mat = p[0], p[1:]
-        x = ca.DM(model.x_ref) + ca.DM(d) * z
+        x = ca.DM(d) * z
         D = ca.diag(ca.DM(d))
-        obj = s * f.potential(x, lam, mat)
-        grad = s * (D @ f.residual(x, lam, mat))
-        hess = s * (D @ f.tangent(x, lam, mat) @ D)
+        t, pm = 0.0, ca.DM(model.p_default)  # statics: t = 0, the parameters at their defaults
+        obj = s * f.potential(x, lam, mat, t, pm)
+        grad = s * (D @ f.residual(x, lam, mat, t, pm))
+        hess = s * (D @ f.tangent(x, lam, mat, t, pm) @ D)
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", 0)
         grad_f = ca.Function("nlp_grad_f", [z, p], [obj, grad], ["x", "p"], ["f", "grad_f_x"])
         hess_lag = ca.Function(
@@ -128,7 +130,7 @@ class PreparedIpopt:
 
     def solve(self, x0: np.ndarray, lam: float) -> StepResult:
         m = self.model
-        z0 = (np.asarray(x0) - m.x_ref) / self.d
+        z0 = np.asarray(x0) / self.d
         if self.recorder is not None:
             self.recorder.iterates.clear()
         try:
@@ -136,7 +138,7 @@ class PreparedIpopt:
         except RuntimeError as exc:
             return StepResult(np.asarray(x0), Status.SOLVER_ERROR, 0, str(exc))
         stats = self.solver.stats()
-        x = m.x_ref + self.d * np.asarray(out["x"]).ravel()
+        x = self.d * np.asarray(out["x"]).ravel()
         ret = stats.get("return_status", "")
         iters = int(stats.get("iter_count", 0))
         if stats.get("success", False) and np.all(np.isfinite(x)):
@@ -149,7 +151,7 @@ class PreparedIpopt:
             status = Status.SOLVER_ERROR
         history = ()
         if self.recorder is not None:
-            history = tuple(m.x_ref + self.d * it for it in self.recorder.iterates)
+            history = tuple(self.d * it for it in self.recorder.iterates)
         return StepResult(x, status, iters, f"IPOPT: {ret}", history)
 
 
@@ -167,14 +169,14 @@ class Newton:
     line_search: bool = False
     record_history: bool = False
 
-    def prepare(self, model) -> PreparedNewton:
+    def prepare(self, model: Model) -> PreparedNewton:
         return PreparedNewton(self, model)
 
 
 @dataclass
 class PreparedNewton:
     options: Newton
-    model: object
+    model: Model
     d: np.ndarray = field(init=False)
     s: float = field(init=False)
 
@@ -190,7 +192,8 @@ class PreparedNewton:
         opt, mat = self.options, self.model.mat
         x = np.asarray(x0, dtype=float).copy()
         history = [x.copy()] if opt.record_history else []
-        r, dx = self.step(x, lam, mat)
+        t, p = 0.0, self.model.p_default
+        r, dx = self.step(x, lam, mat, t, p)
         norm = self._norm(r)
         for it in range(opt.max_iter + 1):
             if not math.isfinite(norm):
@@ -213,7 +216,7 @@ class PreparedNewton:
             t = 1.0
             while True:
                 x_new = x + t * dx
-                r_new, dx_new = self.step(x_new, lam, mat)
+                r_new, dx_new = self.step(x_new, lam, mat, t, p)
                 norm_new = self._norm(r_new)
                 if not opt.line_search or norm_new < norm or t < 1e-3 or norm < 1e3 * opt.tol:
                     break
@@ -225,7 +228,7 @@ class PreparedNewton:
 
 
 def solve_static(
-    model,
+    model: Model,
     solver: Ipopt | Newton | None = None,
     lam: float = 1.0,
     x0=None,
@@ -251,7 +254,7 @@ def solve_static(
     t0 = time.perf_counter()
     prepared = prepared or solver.prepare(model)
     build_s = time.perf_counter() - t0
-    x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
+    x = np.zeros(model.n_free) if x0 is None else np.asarray(x0, dtype=float).copy()
     t0 = time.perf_counter()
     lam_c, inc, halvings, iters = float(lam0), (lam - lam0) / steps, 0, 0
     accepted: list[float] = []

@@ -1,0 +1,124 @@
+"""Post-processing, vectorised: centreline points, rotations, node tables and the result records that
+static solutions, paths, trajectories and the command line report.
+
+Every function takes the nodal coordinates ``q`` (all of them, :meth:`Model.full`) and evaluates the
+shape functions once per distinct local coordinate, so a table over all nodes of a long mesh costs a few
+array operations, not a loop over elements.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .dofs import DofMap
+from .shapes import expand, shape_values
+
+if TYPE_CHECKING:
+    from .model import Model
+
+
+def stations(dofs: DofMap, xs) -> tuple[np.ndarray, np.ndarray]:
+    """(element, local xi) of each centreline point X in ``xs``; a ValueError naming ``at`` outside."""
+    located = [dofs.beam.locate(float(x), "at") for x in np.atleast_1d(np.asarray(xs, dtype=float))]
+    return np.array([e for e, _ in located], dtype=int), np.array([xi for _, xi in located], dtype=float)
+
+
+def _shape_rows(dofs: DofMap, xi: np.ndarray, which: int) -> np.ndarray:
+    """Shape values (``which`` = 0) or their X-derivatives (1) at each xi, (n, n_shape)."""
+    beam = dofs.beam
+    out = np.empty((xi.size, beam.element.n_shape))
+    for v in np.unique(xi):
+        out[xi == v] = shape_values(beam.element, beam.geom, float(v))[which]
+    return out
+
+
+def _interpolate(dofs: DofMap, q, e: np.ndarray, xi: np.ndarray, which: int) -> np.ndarray:
+    el = dofs.beam.element
+    qe = np.asarray(q, dtype=float)[dofs.element_dofs()[e]].reshape(e.size, el.n_shape, el.dim)
+    return np.einsum("ka,kad->kd", _shape_rows(dofs, xi, which), qe)
+
+
+def point(dofs: DofMap, q, xs) -> tuple[np.ndarray, np.ndarray]:
+    """(positions, r_X), each (len(xs), dim), of the centreline points X in ``xs``."""
+    e, xi = stations(dofs, xs)
+    return _interpolate(dofs, q, e, xi, 0), _interpolate(dofs, q, e, xi, 1)
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    return np.arctan2(cross, dot)
+
+
+def rotation(dofs: DofMap, q, xs) -> np.ndarray:
+    """Angles (rad) of r_X in the X–Y plane at the points X in ``xs``, unwrapped along the beam from the
+    root as in :func:`ancf_casadi.rotation.section_angle`: the angle of r_X at node 0 plus the increments
+    node to node plus the last node to the point."""
+    e, xi = stations(dofs, xs)
+    n_el = dofs.beam.n_elements
+    nodes = _interpolate(dofs, q, np.arange(n_el), np.zeros(n_el), 1)  # r_X at the first node of each element
+    increments = np.concatenate([[0.0], np.cumsum(_angle(nodes[:-1], nodes[1:]))])
+    at = _interpolate(dofs, q, e, xi, 1)
+    return np.arctan2(nodes[0, 1], nodes[0, 0]) + increments[e] + _angle(nodes[e], at)
+
+
+def material_point(dofs: DofMap, q, x: float, y: float = 0.0, z: float = 0.0) -> np.ndarray:
+    """Position of the material point (X, Y, Z) for nodal coordinates ``q``."""
+    beam = dofs.beam
+    e, xi = beam.locate(x)
+    s = shape_values(beam.element, beam.geom, xi, y, z)[0]
+    return expand(s, beam.dim) @ np.asarray(q, dtype=float)[dofs.element_dofs()[e]]
+
+
+def pad3(v) -> list[float]:
+    """A position or displacement as three floats (z = 0 for a planar beam)."""
+    v = [float(a) for a in np.ravel(v)]
+    return v + [0.0] * (3 - len(v))
+
+
+def node_positions(dofs: DofMap, q) -> list[list[float]]:
+    """The centreline position of every node, three floats each."""
+    pos, _ = point(dofs, q, dofs.beam.node_x)
+    return [pad3(p) for p in pos]
+
+
+def point_record(model: Model, q, x: float) -> dict:
+    """``X``, ``position``, ``displacement`` (lists of dim floats) and ``rotation`` at the point X."""
+    (pos,), _ = point(model.dofs, q, [x])
+    (ref,), _ = point(model.dofs, model.q_ref, [x])
+    return {
+        "X": float(x),
+        "position": pos.tolist(),
+        "displacement": (pos - ref).tolist(),
+        "rotation": float(rotation(model.dofs, q, [x])[0]),
+    }
+
+
+def displacement_table(model: Model, qs, x: float) -> tuple[np.ndarray, np.ndarray]:
+    """Displacements (n, dim) and rotations (n,) of the point X for each row of ``qs``."""
+    (ref,), _ = point(model.dofs, model.q_ref, [x])
+    pos = np.array([point(model.dofs, q, [x])[0][0] for q in qs]).reshape(-1, model.beam.dim)
+    rot = np.array([rotation(model.dofs, q, [x])[0] for q in qs])
+    return pos - ref, rot
+
+
+def summary(model: Model, q, status, detail: str = "", x: float | None = None) -> dict:
+    """The record the command line writes: status, message, the point X (default: the tip) padded to
+    three components, element, mesh and the node positions."""
+    x = model.beam.length if x is None else x
+    tip = point_record(model, q, x)
+    return {
+        "status": status.value,
+        "message": status.message + (f"; {detail}" if detail else ""),
+        "tip": {
+            "X": tip["X"],
+            "position": pad3(tip["position"]),
+            "displacement": pad3(tip["displacement"]),
+            "rotation": tip["rotation"],
+        },
+        "element": model.beam.element.name,
+        "n_elements": model.beam.n_elements,
+        "nodes": node_positions(model.dofs, q),
+    }
