@@ -58,9 +58,10 @@ def run(repeats: int = 5) -> list[dict]:
                 ipopt = ac.Ipopt().prepare(model)
                 solver_s = time.perf_counter() - t0
                 newton = ac.Newton().prepare(model)
-                res = ipopt.solve(np.zeros(model.n_free), 1.0)
-                ipopt_s = _median_time(lambda ipopt=ipopt, model=model: ipopt.solve(np.zeros(model.n_free), 1.0), repeats)
-                newton_s = _median_time(lambda newton=newton, model=model: newton.solve(np.zeros(model.n_free), 1.0), repeats)
+                x0 = np.zeros(model.n_free)
+                res = ipopt.solve(x0, 1.0)
+                ipopt_s = _median_time(lambda ipopt=ipopt, x0=x0: ipopt.solve(x0, 1.0), repeats)
+                newton_s = _median_time(lambda newton=newton, x0=x0: newton.solve(x0, 1.0), repeats)
                 rows.append(
                     {
                         "element": element,

@@ -161,7 +161,7 @@ def test_thick_beam_buckles_sideways_in_full_3d():
     buckled = ac.solve_static(full, ac.Ipopt())
     assert abs(buckled.tip()["position"][2]) > 0.05
     pi = full.functions.potential
-    assert float(pi(buckled.x, 1.0, full.mat, 0.0, full.p_default)) < float(pi(planar.x, 1.0, full.mat, 0.0, full.p_default))
+    assert float(pi(x=buckled.x, lam=1.0, mat=full.mat)["Pi"]) < float(pi(x=planar.x, lam=1.0, mat=full.mat)["Pi"])
 
 
 def test_tip_moment_bends_into_circular_arc_with_mesh_convergence():
