@@ -13,7 +13,6 @@ import pytest
 import ancf_casadi as ac
 from ancf_casadi import analytic, loads, results
 from ancf_casadi.constraints import RotatingClamp, SpinUpHistory
-from ancf_casadi.energies import AssumedStrain, assumed_strain
 from ancf_casadi.kernel import element_kernel
 from ancf_casadi.rotation import section_angle
 
