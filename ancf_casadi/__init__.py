@@ -10,35 +10,63 @@ Build a beam, support it, load it, solve::
     sol.tip()["displacement"]
 """
 
-from . import analytic
-from .constraints import Clamp, ClampPreset, Pin, Prescribed, Symmetry
+from . import analytic, results
+from .assembly import ModelFunctions
+from .constraints import SUPPORTS, Clamp, ClampPreset, Pin, Prescribed, RotatingClamp, SpinUpHistory, Support, Symmetry
+from .context import AssemblyContext
 from .elements import ELEMENTS, Element, get_element
 from .kernel import element_kernel
-from .loads import Gravity, MomentFormulation, PointForce, PointMoment
+from .loads import LOADS, Gravity, History, Load, LoadTerms, MomentFormulation, PointForce, PointMoment
 from .materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
 from .mesh import Beam
-from .model import Model, ModelFunctions
+from .model import Model
+from .scene import SceneError, load_scene
 from .solution import SolveError, StaticSolution, Status
 from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
+from .solvers.dynamics import (
+    BDF2,
+    HHT,
+    RK4,
+    Adaptive,
+    GeneralizedAlpha,
+    Newmark,
+    RadauIIA,
+    Rayleigh,
+    Trajectory,
+    highest_frequency,
+    simulate,
+)
 from .solvers.statics import Ipopt, Newton, solve_static
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BDF2",
+    "ELEMENTS",
+    "HHT",
+    "LOADS",
+    "RK4",
+    "SUPPORTS",
+    "Adaptive",
     "ArcLength",
+    "AssemblyContext",
     "Beam",
     "Clamp",
     "ClampPreset",
-    "ELEMENTS",
     "Element",
+    "GeneralizedAlpha",
     "Gravity",
+    "History",
     "Ipopt",
     "Law",
+    "Load",
     "LoadControl",
+    "LoadTerms",
     "Material",
     "Model",
     "ModelFunctions",
     "MomentFormulation",
+    "Newmark",
     "Newton",
     "PathSolution",
     "Pin",
@@ -46,17 +74,28 @@ __all__ = [
     "PointMoment",
     "Predictor",
     "Prescribed",
+    "RadauIIA",
+    "Rayleigh",
+    "RotatingClamp",
+    "SceneError",
     "SolveError",
+    "SpinUpHistory",
     "StaticSolution",
     "Status",
+    "Support",
     "Symmetry",
+    "Trajectory",
     "analytic",
     "continue_path",
     "element_kernel",
     "get_element",
+    "highest_frequency",
     "isotropic",
+    "load_scene",
     "paper_shear_factor",
     "plane_strain",
     "plane_stress",
+    "results",
+    "simulate",
     "solve_static",
 ]
