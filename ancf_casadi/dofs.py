@@ -50,13 +50,13 @@ class DofMap:
 
     def reference(self) -> np.ndarray:
         """Nodal coordinates of the straight, unstressed beam (r = (X, Y, Z))."""
-        el = self.beam.element
-        q = np.zeros(self.n_dofs)
-        for n, x in enumerate(self.beam.node_x):
-            for c, coord in enumerate(el.parsed):
-                start = (n * el.coords_per_node + c) * el.dim
-                q[start : start + el.dim] = coord.reference_value(x, self.beam.height, self.beam.width, el.dim)
-        return q
+        el, beam = self.beam.element, self.beam
+        q = np.zeros((beam.n_nodes, el.coords_per_node, el.dim))
+        for c, coord in enumerate(el.parsed):
+            q[:, c, :] = coord.reference_value(0.0, beam.height, beam.width, el.dim)
+            if coord.order == 0:
+                q[:, c, 0] += beam.node_x  # r = (X, Y, Z): only the position varies along the beam
+        return q.ravel()
 
     def scales(self) -> np.ndarray:
         """A characteristic magnitude per coordinate: the beam length for positions, 1 for gradients,

@@ -21,8 +21,15 @@ if TYPE_CHECKING:
 
 def stations(dofs: DofMap, xs) -> tuple[np.ndarray, np.ndarray]:
     """(element, local xi) of each centreline point X in ``xs``; a ValueError naming ``at`` outside."""
-    located = [dofs.beam.locate(float(x), "at") for x in np.atleast_1d(np.asarray(xs, dtype=float))]
-    return np.array([e for e, _ in located], dtype=int), np.array([xi for _, xi in located], dtype=float)
+    beam = dofs.beam
+    x = np.atleast_1d(np.asarray(xs, dtype=float))
+    tol = 1e-12 * beam.length
+    bad = ~np.isfinite(x) | (x < -tol) | (x > beam.length + tol)
+    if np.any(bad):
+        beam.locate(float(x[bad][0]), "at")  # raises, naming ``at``
+    pos = np.clip(x / beam.element_length, 0.0, float(beam.n_elements))  # as Beam.locate, vectorised
+    e = np.minimum(np.floor(pos).astype(int), beam.n_elements - 1)
+    return e, pos - e
 
 
 def _shape_rows(dofs: DofMap, xi: np.ndarray, which: int) -> np.ndarray:
