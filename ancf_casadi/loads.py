@@ -85,7 +85,8 @@ class History:
             raise ValueError(f"{name}: must be a list of rows [t, value], got {rows!r}") from None
         if not rows:
             raise ValueError(f"{name}: needs at least one row [t, value]")
-        times, values = [], []
+        times: list[float] = []
+        values: list[tuple[float, ...]] = []
         for k, row in enumerate(rows):
             try:
                 t, v = row

@@ -12,6 +12,7 @@ import dataclasses
 import enum
 import math
 import tomllib
+from collections.abc import Set
 from dataclasses import MISSING, dataclass
 from pathlib import Path
 
@@ -94,7 +95,7 @@ def _reraise(where: str, exc: ValueError, keys: dict[str, str]) -> SceneError:
     return SceneError(f"{where}: {msg}")
 
 
-def _table(data: dict, name: str, allowed: set[str], required: set[str] = frozenset()) -> dict:
+def _table(data: dict, name: str, allowed: set[str], required: Set[str] = frozenset()) -> dict:
     if not isinstance(data, dict):
         raise SceneError(f"{name}: must be a table")
     for k in data:
@@ -210,6 +211,7 @@ def _dynamic(d: dict) -> DynamicAnalysis:
     for key in ("rho_inf", "alpha", "beta", "gamma"):
         if key in d and key not in options[name]:
             raise SceneError(f"analysis.{key}: not an option of integrator {name!r}")
+    integ: object
     try:
         if name == "generalized_alpha":
             integ = GeneralizedAlpha(_number(d, "rho_inf", 0.8, positive=False))
@@ -265,7 +267,10 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
         raise SceneError(f"analysis.max_iter: must be a positive integer, got {max_iter!r}")
     default_solver = "ipopt" if kind is AnalysisKind.STATIC else "newton"
     name = d.get("solver", default_solver)
-    solvers = {"ipopt": Ipopt(tol=tol, max_iter=max_iter), "newton": Newton(tol=tol, max_iter=max_iter)}
+    solvers: dict[str, Ipopt | Newton] = {
+        "ipopt": Ipopt(tol=tol, max_iter=max_iter),
+        "newton": Newton(tol=tol, max_iter=max_iter),
+    }
     if name not in solvers:
         raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
     if kind is AnalysisKind.STATIC:
@@ -317,7 +322,7 @@ def scene_from_dict(data: dict) -> Scene:
 def _model(beam: Beam, material: Material, constraints: list, loads: list, table: str) -> Model:
     """The model, its validation errors under the scene's keys."""
     try:
-        return Model(beam, material, constraints, loads)
+        return Model(beam, material, tuple(constraints), tuple(loads))
     except ItemError as exc:
         where = f"constraint[{exc.index}]" if exc.group == "constraints" else f"{table}[{exc.index}]"
         param, _, rest = str(exc).partition(":")

@@ -126,7 +126,7 @@ class PreparedIpopt:
         if options.record_history:
             self.recorder = _Recorder("ipopt_history", model.n_free, 4)
             opts["iteration_callback"] = self.recorder
-        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)
+        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)  # type: ignore[dict-item,arg-type]
 
     def solve(self, x0: np.ndarray, lam: float) -> StepResult:
         m = self.model
