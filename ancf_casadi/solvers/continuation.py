@@ -18,6 +18,7 @@ turn).  The load factor is a parameter of the graphs: nothing is rebuilt along t
 from __future__ import annotations
 
 import enum
+import logging
 import math
 import time
 from dataclasses import dataclass
@@ -30,6 +31,8 @@ from ..progress import Progress
 from ..results import displacement_table, pad3
 from ..solution import Status
 from .statics import Ipopt, Newton, _scaling
+
+log = logging.getLogger(__name__)
 
 
 class Predictor(enum.Enum):
@@ -294,6 +297,8 @@ def _arc_length(model, opt: ArcLength, tools: _Tools, lam_end, x0, lam0, progres
         ds = float(np.clip(ds * opt.target_iterations / max(iters, 1), ds / 2, min(2 * ds, opt.ds_max)))
     else:
         status, detail = Status.MAX_ITERATIONS, f"{opt.max_steps} steps without reaching lam = {lam_end:g}"
+    if not status.ok:
+        log.warning("arc-length path stopped: %s (%s)", status.value, detail)
     return PathSolution(
         model, tuple(points), tuple(events), status, detail, "arclength", build_s, time.perf_counter() - t0
     )
@@ -317,6 +322,7 @@ def _load_control(model, opt: LoadControl, tools: _Tools, lam_end, x0, lam0, pro
         if not res.status.ok:
             status = res.status
             detail = f"no equilibrium found at lam = {lam:g} ({res.detail}); last converged lam = {points[-1].lam:g}"
+            log.warning("load-control path stopped: %s (%s)", status.value, detail)
             break
         move = float(np.max(np.abs((res.x - x) / d)))
         if last_move is not None and move > opt.jump_factor * max(last_move, 1e-12):
