@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import ancf_casadi as ac  # noqa: E402
 from ancf_casadi.kernel import element_kernel  # noqa: E402
-from studies.static_tables import CASES, build_model  # noqa: E402
+from ancf_casadi_studies.static_tables import CASES, build_model  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:

@@ -1,6 +1,6 @@
 """Studies: each module reproduces one example of the paper (or goes beyond it).
 
 Every study module exposes ``NAME``, ``TITLE``, ``run(fast=False, progress=None) -> results`` and
-``save(results, out_dir) -> list[Path]`` (CSV + PNG), and runs as ``python -m studies.NAME`` or
+``save(results, out_dir) -> list[Path]`` (CSV + PNG), and runs as ``python -m ancf_casadi_studies.NAME`` or
 ``ancf-casadi study NAME``.
 """

@@ -1,4 +1,4 @@
-"""The ``__main__`` of every study: ``python -m studies.NAME [--out DIR] [--fast]``."""
+"""The ``__main__`` of every study: ``python -m ancf_casadi_studies.NAME [--out DIR] [--fast]``."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def study_main(module, argv=None) -> int:
-    parser = argparse.ArgumentParser(prog=f"python -m studies.{module.NAME}", description=module.TITLE)
+    parser = argparse.ArgumentParser(prog=f"python -m ancf_casadi_studies.{module.NAME}", description=module.TITLE)
     parser.add_argument("--out", type=Path, default=Path("ancf-out"))
     parser.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
     args = parser.parse_args(argv)

@@ -11,7 +11,7 @@ import pytest
 from conftest import run_cli
 
 import ancf_casadi as ac
-from studies import elastica, rollup, snapthrough
+from ancf_casadi_studies import elastica, rollup, snapthrough
 
 
 def test_continuation_end_point_equals_direct_solve():
@@ -57,7 +57,7 @@ def test_load_control_jumps_at_the_limit_point(snap):
 
 
 def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
-    from studies.static_tables import CASES, build_model
+    from ancf_casadi_studies.static_tables import CASES, build_model
 
     model = build_model(CASES["thick_force"], "shen", 3, symmetry=False)
     path = ac.continue_path(model, ac.LoadControl(steps=10), lam_end=1.0)
@@ -102,7 +102,7 @@ def test_rollup_new_shear_deformable_variant_beats_ne():
 
 
 def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
-    from studies.static_tables import CASES, build_model, paper_values
+    from ancf_casadi_studies.static_tables import CASES, build_model, paper_values
 
     for case, tol in (("thick_force", 1e-3), ("slender_force", 2e-3)):
         sol = ac.solve_static(build_model(CASES[case], "ne_ans", 10))
@@ -112,7 +112,7 @@ def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
 
 @pytest.mark.parametrize("name", ["elastica", "rollup", "snapthrough", "table5_path"])
 def test_path_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"studies.{name}")
+    module = importlib.import_module(f"ancf_casadi_studies.{name}")
     paths = module.save(module.run(fast=True, progress=False), tmp_path)
     assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
     with (tmp_path / f"{name}.csv").open() as fh:

@@ -9,7 +9,7 @@ import pytest
 from conftest import run_cli
 
 import ancf_casadi as ac
-from studies import ne3d_locking
+from ancf_casadi_studies import ne3d_locking
 
 SPATIAL = [e for e in ac.ELEMENTS.values() if e.dim == 3]
 
@@ -77,7 +77,7 @@ def test_ne3d_locks_and_the_eas_element_does_not():
 def test_eas_keeps_the_thick_beam_behaviour():
     """Table 5's thick beam in 3D (5 elements): NE-3D-EAS within 0.1 % of Shen (complete quadratic section),
     where NE-3D is about 7 % stiff."""
-    from studies.cantilever3d import model
+    from ancf_casadi_studies.cantilever3d import model
 
     def tip(e):
         return ac.solve_static(model(e, 5, 0.5, 0.1, (0.0, -1e8, 0.0), True), ac.Newton()).tip()["displacement"][1]
@@ -149,7 +149,7 @@ def test_spherical_joint_and_spatial_moment_eq22():
 
 @pytest.mark.parametrize("name", ["ne3d_locking", "cantilever3d", "princeton", "spinup3d"])
 def test_spatial_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"studies.{name}")
+    module = importlib.import_module(f"ancf_casadi_studies.{name}")
     paths = module.save(module.run(fast=True, progress=False), tmp_path)
     assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
     with (tmp_path / f"{name}.csv").open() as fh:

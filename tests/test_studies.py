@@ -9,7 +9,7 @@ import pytest
 from conftest import run_cli
 
 import ancf_casadi as ac
-from studies import static_tables
+from ancf_casadi_studies import static_tables
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_tables.csv"
 
@@ -22,7 +22,7 @@ def test_shipped_paper_values_match_the_reference_file():
 
 @pytest.mark.parametrize("name", ["table2", "table3", "table5"])
 def test_static_table_study_fast(name, tmp_path):
-    module = importlib.import_module(f"studies.{name}")
+    module = importlib.import_module(f"ancf_casadi_studies.{name}")
     paths = module.save(module.run(fast=True, progress=False), tmp_path)
     assert {p.name for p in paths} >= {f"{name}.csv", f"{name}.png", f"{name}_full_clamp.csv"}
     with (tmp_path / f"{name}.csv").open() as fh:
