@@ -57,7 +57,7 @@ def test_load_control_jumps_at_the_limit_point(snap):
 
 
 def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
-    from ancf_casadi_studies.static_tables import CASES, build_model
+    from models import CASES, build_model
 
     model = build_model(CASES["thick_force"], "shen", 3, symmetry=False)
     path = ac.continue_path(model, ac.LoadControl(steps=10), lam_end=1.0)
@@ -102,7 +102,9 @@ def test_rollup_new_shear_deformable_variant_beats_ne():
 
 
 def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
-    from ancf_casadi_studies.static_tables import CASES, build_model, paper_values
+    from models import CASES, build_model
+
+    from ancf_casadi_studies.static_tables import paper_values
 
     for case, tol in (("thick_force", 1e-3), ("slender_force", 2e-3)):
         sol = ac.solve_static(build_model(CASES[case], "ne_ans", 10))

@@ -3,10 +3,11 @@
 import casadi as ca
 import numpy as np
 import pytest
+from models import CASES, build_model
 
 import ancf_casadi as ac
 from ancf_casadi.kernel import element_kernel
-from ancf_casadi_studies.static_tables import CASES, build_model, paper_values
+from ancf_casadi_studies.static_tables import paper_values  # the paper's printed values (reference data)
 
 # Tip displacements converge to ~1e-10 m at the solvers' tolerances (scaled gradient 1e-10 ~ 1.7e-8 N on
 # the slender beam, whose softest stiffness is 3EI/L^3 = 500 N/m); the paper prints 8 decimals (+-5e-9 m).
