@@ -75,8 +75,9 @@ class History:
     values: tuple[tuple[float, ...], ...]
 
     @classmethod
-    def parse(cls, rows, size: int, name: str = "history") -> History:
-        """Rows ``[[t0, v0], [t1, v1], ...]`` with ``v`` a number (size 1) or a vector of ``size`` numbers."""
+    def parse(cls, rows, size: int | None = None, name: str = "history") -> History:
+        """Rows ``[[t0, v0], [t1, v1], ...]`` with ``v`` a number (size 1) or a vector of ``size`` numbers
+        (default: the size of the first row's value)."""
         if isinstance(rows, History):
             rows = [(t, v) for t, v in zip(rows.times, rows.values, strict=True)]
         try:
@@ -94,6 +95,7 @@ class History:
                 v = np.asarray(v, dtype=float).ravel()
             except (TypeError, ValueError):
                 raise ValueError(f"{name}: row {k} must be [t, value], got {row!r}") from None
+            size = v.size if size is None else size
             if v.size != size:
                 raise ValueError(f"{name}: row {k} needs a value of {size} component(s), got {v.size}")
             if not (math.isfinite(t) and np.all(np.isfinite(v))):
@@ -160,6 +162,14 @@ class _Scaled:
         _param_name(self.param)
         if (getattr(self, "value") is None) == (self.history is None):  # noqa: B009
             raise ValueError("value: give either value or history, not both or neither")
+        if self.history is not None:
+            object.__setattr__(self, "history", History.parse(self.history))
+
+    def _check_history(self, size: int) -> None:
+        if self.history is not None and len(self.history.values[0]) != size:
+            raise ValueError(
+                f"history: each value needs {size} component(s) for this beam, got {len(self.history.values[0])}"
+            )
 
 
 @dataclass(frozen=True)
@@ -179,7 +189,7 @@ class PointForce(_Scaled):
     def validate(self, dofs: DofMap, material: Material | None = None) -> None:
         dofs.beam.locate(self.at, "at")
         if self.history is not None:
-            object.__setattr__(self, "history", History.parse(self.history, dofs.beam.dim))
+            self._check_history(dofs.beam.dim)
         else:
             _vector("value", self.value, dofs.beam.dim)
 
@@ -270,8 +280,8 @@ class PointMoment(_Scaled):
     def components(self, dim: int) -> np.ndarray:
         """(M_x, M_y, M_z) of ``value`` (for a history: 1 where a component is ever non-zero)."""
         if self.history is not None:
-            size = 1 if dim == 2 else 3
-            nz = History.parse(self.history, size).nonzero().astype(float)
+            self._check_history(1 if dim == 2 else 3)
+            nz = self.history.nonzero().astype(float)
             return np.array([0.0, 0.0, nz[0]]) if dim == 2 else nz
         if dim == 2:
             v = np.asarray(self.value, dtype=float).ravel()
@@ -290,8 +300,6 @@ class PointMoment(_Scaled):
 
     def validate(self, dofs: DofMap, material: Material | None = None) -> None:
         dofs.beam.locate(self.at, "at")
-        if self.history is not None:
-            object.__setattr__(self, "history", History.parse(self.history, 1 if dofs.beam.dim == 2 else 3))
         self.components(dofs.beam.dim)
         el = dofs.beam.element
         if self.formulation is not MomentFormulation.ROTATION and not el.has_section:
