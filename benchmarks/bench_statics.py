@@ -19,11 +19,13 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import ancf_casadi as ac  # noqa: E402
 from ancf_casadi.kernel import element_kernel  # noqa: E402
-from studies.static_tables import CASES, build_model  # noqa: E402
+from ancf_casadi_studies.static_tables import CASES, build_model  # noqa: E402
 
 
 def _median_time(fn, repeats: int) -> float:
@@ -56,9 +58,10 @@ def run(repeats: int = 5) -> list[dict]:
                 ipopt = ac.Ipopt().prepare(model)
                 solver_s = time.perf_counter() - t0
                 newton = ac.Newton().prepare(model)
-                res = ipopt.solve(model.x_ref, 1.0)
-                ipopt_s = _median_time(lambda ipopt=ipopt, model=model: ipopt.solve(model.x_ref, 1.0), repeats)
-                newton_s = _median_time(lambda newton=newton, model=model: newton.solve(model.x_ref, 1.0), repeats)
+                x0 = np.zeros(model.n_free)
+                res = ipopt.solve(x0, 1.0)
+                ipopt_s = _median_time(lambda ipopt=ipopt, x0=x0: ipopt.solve(x0, 1.0), repeats)
+                newton_s = _median_time(lambda newton=newton, x0=x0: newton.solve(x0, 1.0), repeats)
                 rows.append(
                     {
                         "element": element,

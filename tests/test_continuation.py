@@ -11,7 +11,7 @@ import pytest
 from conftest import run_cli
 
 import ancf_casadi as ac
-from studies import elastica, rollup, snapthrough
+from ancf_casadi_studies import elastica, rollup, snapthrough
 
 
 def test_continuation_end_point_equals_direct_solve():
@@ -57,7 +57,7 @@ def test_load_control_jumps_at_the_limit_point(snap):
 
 
 def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
-    from studies.static_tables import CASES, build_model
+    from models import CASES, build_model
 
     model = build_model(CASES["thick_force"], "shen", 3, symmetry=False)
     path = ac.continue_path(model, ac.LoadControl(steps=10), lam_end=1.0)
@@ -68,7 +68,7 @@ def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
 def test_best_planar_element_reaches_the_elastica_with_10_elements():
     """Done-when of the large-rotation work: within 6e-4 at P L^2/EI = 1, 2, 5, 10 with 10 elements."""
     m = elastica.model("cable5", 10, 10.0)
-    x, lam = m.x_ref, 0.0
+    x, lam = np.zeros(m.n_free), 0.0
     for alpha in (1.0, 2.0, 5.0, 10.0):
         sol = ac.solve_static(m, ac.Newton(), lam=alpha / 10.0, x0=x, lam0=lam)
         x, lam = sol.x, sol.lam
@@ -102,7 +102,9 @@ def test_rollup_new_shear_deformable_variant_beats_ne():
 
 
 def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
-    from studies.static_tables import CASES, build_model, paper_values
+    from models import CASES, build_model
+
+    from ancf_casadi_studies.static_tables import paper_values
 
     for case, tol in (("thick_force", 1e-3), ("slender_force", 2e-3)):
         sol = ac.solve_static(build_model(CASES[case], "ne_ans", 10))
@@ -112,7 +114,7 @@ def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
 
 @pytest.mark.parametrize("name", ["elastica", "rollup", "snapthrough", "table5_path"])
 def test_path_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"studies.{name}")
+    module = importlib.import_module(f"ancf_casadi_studies.{name}")
     paths = module.save(module.run(fast=True, progress=False), tmp_path)
     assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
     with (tmp_path / f"{name}.csv").open() as fh:

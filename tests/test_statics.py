@@ -3,10 +3,11 @@
 import casadi as ca
 import numpy as np
 import pytest
+from models import CASES, build_model
 
 import ancf_casadi as ac
 from ancf_casadi.kernel import element_kernel
-from studies.static_tables import CASES, build_model, paper_values
+from ancf_casadi_studies.static_tables import paper_values  # the paper's printed values (reference data)
 
 # Tip displacements converge to ~1e-10 m at the solvers' tolerances (scaled gradient 1e-10 ~ 1.7e-8 N on
 # the slender beam, whose softest stiffness is 3EI/L^3 = 500 N/m); the paper prints 8 decimals (+-5e-9 m).
@@ -23,8 +24,8 @@ def test_mapped_assembly_equals_element_loop(rng):
     model = slender_ne(n=3)
     x = 1e-3 * rng.normal(size=model.n_free)
     f = model.functions
-    R = np.array(f.residual(x, 0.0, model.mat)).ravel()
-    K = np.array(ca.densify(f.tangent(x, 0.0, model.mat)))
+    R = np.array(f.residual(x, 0.0, model.mat, 0.0, model.p_default)).ravel()
+    K = np.array(ca.densify(f.tangent(x, 0.0, model.mat, 0.0, model.p_default)))
     k = element_kernel(model.beam.element, model.material.law)
     u = model.full(x) - model.q_ref
     g_full = np.zeros(model.dofs.n_dofs)
@@ -46,13 +47,13 @@ def test_tangent_is_jacobian_of_residual(rng):
     model = slender_ne(n=2, load=ac.PointMoment(1.0, -10.0))
     f = model.functions
     x = 1e-3 * rng.normal(size=model.n_free)
-    K = np.array(ca.densify(f.tangent(x, 1.0, model.mat)))
+    K = np.array(ca.densify(f.tangent(x, 1.0, model.mat, 0.0, model.p_default)))
     d = 1e-7
     fd = np.column_stack(
         [
             (
-                np.array(f.residual(x + d * e, 1.0, model.mat)).ravel()
-                - np.array(f.residual(x - d * e, 1.0, model.mat)).ravel()
+                np.array(f.residual(x + d * e, 1.0, model.mat, 0.0, model.p_default)).ravel()
+                - np.array(f.residual(x - d * e, 1.0, model.mat, 0.0, model.p_default)).ravel()
             )
             / (2 * d)
             for e in np.eye(model.n_free)
@@ -155,13 +156,13 @@ def test_thick_beam_buckles_sideways_in_full_3d():
     planar = ac.solve_static(full, ac.Newton())  # from the straight beam, Newton stays in the plane
     assert abs(planar.tip()["position"][2]) < 1e-12
     np.testing.assert_allclose(planar.tip()["position"], ac.solve_static(sym).tip()["position"], atol=1e-9)
-    K = np.array(ca.densify(full.functions.tangent(planar.x, 1.0, full.mat)))
+    K = np.array(ca.densify(full.functions.tangent(planar.x, 1.0, full.mat, 0.0, full.p_default)))
     d = full.x_scale
     assert np.linalg.eigvalsh(K * d[:, None] * d[None, :]).min() < 0  # unstable in 3D
     buckled = ac.solve_static(full, ac.Ipopt())
     assert abs(buckled.tip()["position"][2]) > 0.05
     pi = full.functions.potential
-    assert float(pi(buckled.x, 1.0, full.mat)) < float(pi(planar.x, 1.0, full.mat))
+    assert float(pi(x=buckled.x, lam=1.0, mat=full.mat)["Pi"]) < float(pi(x=planar.x, lam=1.0, mat=full.mat)["Pi"])
 
 
 def test_tip_moment_bends_into_circular_arc_with_mesh_convergence():
