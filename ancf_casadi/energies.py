@@ -10,9 +10,19 @@ quadrature point of the element; ``mat = [E, nu, k_s]`` is symbolic.
   sampling gamma_xy at the element centre removes the shear constraint between the quadratic rotation of
   r_X and the linear one of r_Y.  Green strains at any point are invariant under rigid motions, so the
   element stays objective.
-* :func:`euler_bernoulli` — the cable: axial strain and curvature of the centreline only,
-  ``psi A = EA eps^2 / 2 + EI kappa^2 / 2`` with ``eps = (|r_X|^2 - 1) / 2`` and
-  ``kappa = (r_X x r_XX) / |r_X|^3``.
+* :func:`euler_bernoulli`, :func:`euler_bernoulli_3d` — the planar and spatial cables: axial strain and
+  curvature of the centreline only, ``psi A = EA eps^2 / 2 + EI kappa^2 / 2``, under one of two measures
+  (:class:`~ancf_casadi.materials.Measure`):
+
+  - ``green`` (default): ``eps = (|r_X|^2 - 1) / 2`` and ``kappa = |r_X x r_XX| / |r_X|^3`` (per deformed
+    length).  The cable converges to the *Green rod*, the hyperelastic rod with stored energy
+    ``EA ((lambda^2 - 1) / 2)^2 / 2 + EI (theta' / lambda)^2 / 2`` per reference length
+    (``lambda = |r'|``, ``theta'`` the rotation per reference length): axial force
+    ``lambda (EA (lambda^2 - 1) / 2 - m^2 / EI)``, moment ``m = EI theta' / lambda^2``.
+  - ``reissner``: ``eps = |r_X| - 1`` and ``kappa = |r_X x r_XX| / |r_X|^2`` (per reference length): the
+    extensible Reissner/Kirchhoff rod, axial force ``EA (lambda - 1)``, moment ``EI theta'``.
+
+  The two agree to first order and differ at the order of the axial strain.
 """
 
 from __future__ import annotations
@@ -23,7 +33,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from .fields import PointField
-from .materials import Law, elasticity_matrix, voigt_strain
+from .materials import Law, Measure, elasticity_matrix, voigt_strain
 
 Density = Callable[[PointField, Law, ca.SX], ca.SX]
 
@@ -74,16 +84,67 @@ def assumed_strain(*rules: AssumedStrain) -> Density:
     return density
 
 
-def euler_bernoulli(field: PointField, law: Law, mat) -> ca.SX:
+def _cable_terms(r_x, r_xx, cross_sq, measure: Measure):
+    """(axial strain, squared curvature) of a centreline with tangent ``r_x`` under ``measure``;
+    ``cross_sq = |r_x x r_xx|^2``."""
+    norm2 = ca.dot(r_x, r_x)
+    if measure is Measure.REISSNER:
+        # |r'| - 1 = (|r'|^2 - 1) / (|r'| + 1), curvature per reference length
+        return (norm2 - 1) / (1 + ca.sqrt(norm2)), cross_sq / norm2**2
+    return 0.5 * (norm2 - 1), cross_sq / norm2**3  # Green strain, curvature per deformed length
+
+
+def euler_bernoulli(field: PointField, law: Law, mat, measure: Measure = Measure.GREEN) -> ca.SX:
     """Axial + bending energy per unit volume of a shear-rigid planar centreline (h = section height)."""
     E = mat[0]
     height = field.geom[1]
     r_x = ca.vertcat(1, 0) + field.derivative(1, 0, 0)
     r_xx = field.derivative(2, 0, 0)
-    eps = 0.5 * (ca.dot(r_x, r_x) - 1)
-    norm2 = ca.dot(r_x, r_x)
-    kappa = (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) / (norm2 * ca.sqrt(norm2))
-    return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa**2
+    if measure is Measure.GREEN:  # the expression the paper's tables are reproduced with, unchanged
+        eps = 0.5 * (ca.dot(r_x, r_x) - 1)
+        norm2 = ca.dot(r_x, r_x)
+        kappa = (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) / (norm2 * ca.sqrt(norm2))
+        return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa**2
+    eps, kappa2 = _cable_terms(r_x, r_xx, (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) ** 2, measure)
+    return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa2
+
+
+def euler_bernoulli_3d(field: PointField, law: Law, mat, measure: Measure = Measure.GREEN) -> ca.SX:
+    """Axial + bending energy per unit volume of a shear-rigid spatial centreline without torsion.
+
+    ``psi A = EA eps^2 / 2 + EI |kappa|^2 / 2`` with the curvature vector's magnitude from
+    ``|r_X x r_XX|^2`` (smooth where the curvature vanishes) and ``I = w h^3 / 12``, the stiffness of
+    bending in the X–Y plane, so that an in-plane load reproduces the planar cable.  A centreline has no
+    section orientation: only the magnitude of the curvature is frame-indifferent, so the bending is
+    isotropic (exact for sections with I_y = I_z; for a rectangle bent out of the X–Y plane the stiffness
+    is E w h^3 / 12, not E h w^3 / 12).
+    """
+    E = mat[0]
+    height = field.geom[1]
+    r_x = ca.vertcat(1, 0, 0) + field.derivative(1, 0, 0)
+    r_xx = field.derivative(2, 0, 0)
+    c = ca.cross(r_x, r_xx)
+    eps, kappa2 = _cable_terms(r_x, r_xx, ca.dot(c, c), measure)
+    return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa2
+
+
+euler_bernoulli.measures = tuple(Measure)  # type: ignore[attr-defined]
+euler_bernoulli_3d.measures = tuple(Measure)  # type: ignore[attr-defined]
+
+
+def measures_of(density: Callable | None) -> tuple[Measure, ...]:
+    """The strain measures an energy density accepts (the continuum densities: Green only)."""
+    return getattr(density, "measures", (Measure.GREEN,))
+
+
+def check_measure(element, measure: Measure) -> None:
+    """Raise a ValueError naming ``measure`` if ``element``'s energy does not offer ``measure``."""
+    known = measures_of(element.density)
+    if measure not in known:
+        raise ValueError(
+            f"measure: {measure.value!r} applies to the cable elements only; element {element.name!r} uses "
+            f"the Green–Lagrange strain (measure 'green')"
+        )
 
 
 @dataclass(frozen=True)

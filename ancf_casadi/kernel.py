@@ -17,17 +17,18 @@ from functools import cache
 import casadi as ca
 
 from .elements.base import Element
-from .energies import continuum
+from .energies import check_measure, continuum
 from .fields import PointField
-from .materials import Law
+from .materials import Law, Measure
 from .quadrature import tensor_rule
 
 
-def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat):
+def energy_density_at(element: Element, law: Law, u, xi, y, z, geom, mat, measure: Measure = Measure.GREEN):
     """psi at a point for nodal displacements ``u`` from the straight reference (F = I + H), by the
-    element's own energy density (the continuum one unless it declares another)."""
+    element's own energy density (the continuum one unless it declares another) under ``measure``."""
     density = element.density or continuum
-    return density(PointField(element, u, xi, y, z, geom), law, mat)
+    extra = {} if measure is Measure.GREEN else {"measure": measure}
+    return density(PointField(element, u, xi, y, z, geom), law, mat, **extra)
 
 
 def _check_law(element: Element, law: Law) -> None:
@@ -36,9 +37,12 @@ def _check_law(element: Element, law: Law) -> None:
 
 
 @cache
-def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None = None) -> ca.Function:
-    """``U(u, geom, mat) -> energy`` of one element (SX graph, built once per element, law and rule)."""
+def strain_energy(
+    element: Element, law: Law, quadrature: tuple[int, ...] | None = None, measure: Measure = Measure.GREEN
+) -> ca.Function:
+    """``U(u, geom, mat) -> energy`` of one element (SX graph, built once per element, law, rule, measure)."""
     _check_law(element, law)
+    check_measure(element, measure)
     q = ca.SX.sym("u", element.n_dofs)
     geom = ca.SX.sym("geom", 3)
     mat = ca.SX.sym("mat", 3)
@@ -49,9 +53,10 @@ def strain_energy(element: Element, law: Law, quadrature: tuple[int, ...] | None
     else:
         energy = 0
         for (xi, eta, zeta), wt in zip(pts, wts, strict=True):
-            energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat)
+            energy += wt * energy_density_at(element, law, q, xi, eta * height, zeta * width, geom, mat, measure)
         energy *= length * height * width
-    return ca.Function(f"U_{element.name}_{law.value}", [q, geom, mat], [energy], ["u", "geom", "mat"], ["U"])
+    name = f"U_{element.name}_{law.value}" + ("" if measure is Measure.GREEN else f"_{measure.value}")
+    return ca.Function(name, [q, geom, mat], [energy], ["u", "geom", "mat"], ["U"])
 
 
 @dataclass(frozen=True)
@@ -68,16 +73,18 @@ class Kernel:
 
 
 @cache
-def element_kernel(element: Element, law: Law, quadrature: tuple[int, ...] | None = None) -> Kernel:
-    """The :class:`Kernel` of ``element`` under ``law`` (built once per element, law and rule)."""
-    U = strain_energy(element, law, quadrature)
+def element_kernel(
+    element: Element, law: Law, quadrature: tuple[int, ...] | None = None, measure: Measure = Measure.GREEN
+) -> Kernel:
+    """The :class:`Kernel` of ``element`` under ``law`` (built once per element, law, rule and measure)."""
+    U = strain_energy(element, law, quadrature, measure)
     u = ca.SX.sym("u", element.n_dofs)
     geom = ca.SX.sym("geom", 3)
     mat = ca.SX.sym("mat", 3)
     energy = U(u, geom, mat)
     hess, grad = ca.hessian(energy, u)
     args, names = [u, geom, mat], ["u", "geom", "mat"]
-    tag = f"{element.name}_{law.value}"
+    tag = f"{element.name}_{law.value}" + ("" if measure is Measure.GREEN else f"_{measure.value}")
     return Kernel(
         energy=U,
         gradient=ca.Function(f"gU_{tag}", args, [energy, grad], names, ["U", "grad"]),

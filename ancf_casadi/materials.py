@@ -22,6 +22,14 @@ def paper_shear_factor(nu: float) -> float:
     return 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu)
 
 
+class Measure(enum.Enum):
+    """The strain measures of the cables (:mod:`ancf_casadi.energies`); the continuum elements use the
+    Green–Lagrange strain of the paper and accept only ``GREEN``."""
+
+    GREEN = "green"  # eps = (|r'|^2 - 1) / 2, curvature per deformed length |r' x r''| / |r'|^3
+    REISSNER = "reissner"  # eps = |r'| - 1, curvature per reference length |r' x r''| / |r'|^2
+
+
 class Law(enum.Enum):
     PLANE_STRESS = "plane_stress"
     PLANE_STRAIN = "plane_strain"
@@ -52,6 +60,12 @@ class Material:
         nu: Poisson's ratio, in (-1, 0.5).
         density: mass density (kg/m^3), needed for gravity and dynamics.
         shear_factor: multiplies the shear moduli; ``paper_shear_factor(nu)`` reproduces the paper.
+        measure: the strain measure of the cable elements (``"green"`` or ``"reissner"``).  ``green``
+            (the default) is the Green axial strain with the curvature per deformed length, the cable of
+            the ANCF literature and the one the paper's tables are reproduced with; ``reissner`` is the
+            extensible Reissner/Kirchhoff rod (axial force EA(|r'| - 1), moment EI times the curvature per
+            reference length), as in Exudyn's cable.  The two differ at the order of the axial strain.
+            The continuum elements accept only ``green``; the model rejects ``reissner`` for them.
     """
 
     law: Law
@@ -59,6 +73,7 @@ class Material:
     nu: float
     density: float | None = None
     shear_factor: float = 1.0
+    measure: Measure = Measure.GREEN
 
     def __post_init__(self) -> None:
         if not isinstance(self.law, Law):
@@ -77,6 +92,12 @@ class Material:
             rho = _check_finite("density", self.density)
             if rho <= 0:
                 raise ValueError(f"density: must be positive, got {self.density}")
+        if not isinstance(self.measure, Measure):
+            try:
+                object.__setattr__(self, "measure", Measure(self.measure))
+            except (ValueError, TypeError):
+                known = ", ".join(m.value for m in Measure)
+                raise ValueError(f"measure: unknown strain measure {self.measure!r}; known: {known}") from None
         ks = _check_finite("shear_factor", self.shear_factor)
         if ks <= 0:
             raise ValueError(f"shear_factor: must be positive, got {self.shear_factor}")
@@ -92,7 +113,7 @@ class Material:
         return E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
 
     def with_params(self, **changes) -> Material:
-        values = {f: getattr(self, f) for f in ("law", "E", "nu", "density", "shear_factor")}
+        values = {f: getattr(self, f) for f in ("law", "E", "nu", "density", "shear_factor", "measure")}
         values.update(changes)
         return Material(**values)
 

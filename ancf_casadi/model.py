@@ -18,6 +18,7 @@ import numpy as np
 from .assembly import Scatter, mass_matrix, point_matrix
 from .constraints import Clamp, Pin, Prescribed, RotatingClamp, Symmetry
 from .dofs import DofMap
+from .energies import check_measure
 from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
 from .materials import Material
@@ -77,6 +78,7 @@ class Model:
                 f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
                 f"element {el.name!r} is {el.dim}D"
             )
+        check_measure(el, self.material.measure)
         dofs = self.dofs
         for c in self.constraints:
             if not isinstance(c, (Clamp, Pin, Symmetry, Prescribed, RotatingClamp)):
@@ -194,7 +196,7 @@ class Model:
         u = Pf @ up + P @ x
         q = ca.DM(self.q_ref) + u
         # elastic part: the element kernel mapped over the mesh, scattered
-        kernel = element_kernel(el, self.material.law)
+        kernel = element_kernel(el, self.material.law, measure=self.material.measure)
         ue = ca.reshape(u[self.dofs.element_dofs().ravel().tolist()], n_e, n_el)
         geom = ca.DM(beam.geom)
 

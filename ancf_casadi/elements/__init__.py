@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .base import Element
 from .cable import CABLE
+from .cable3d import CABLE3D
 from .cable5 import CABLE5
 from .ne import NE
 from .ne3d import NE3D
@@ -15,7 +16,7 @@ from .patsh import PATSH
 from .shen import SHEN
 
 ELEMENTS: dict[str, Element] = {
-    e.name: e for e in (OMSH, PATSH, NE, SHEN, NE_ANS, CABLE, CABLE5, NE3D, OMSH3D, NE3D_EAS)
+    e.name: e for e in (OMSH, PATSH, NE, SHEN, NE_ANS, CABLE, CABLE5, NE3D, OMSH3D, NE3D_EAS, CABLE3D)
 }
 
 
@@ -31,6 +32,7 @@ def get_element(name: str | Element) -> Element:
 
 __all__ = [
     "CABLE",
+    "CABLE3D",
     "CABLE5",
     "ELEMENTS",
     "Element",

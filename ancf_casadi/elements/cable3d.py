@@ -1,0 +1,34 @@
+"""Spatial Euler–Bernoulli ANCF cable element (12 coordinates: r and r_X per node).
+
+The centreline only, cubic Hermite in each of x, y, z; energy of axial strain and exact curvature
+(``EA eps^2 / 2 + EI |kappa|^2 / 2``, :func:`ancf_casadi.energies.euler_bernoulli_3d`), under the Green or
+the Reissner measure of the material.  A third of the coordinates of a spatial element with a section.
+
+Where it applies: slender spatial beams whose section never twists — no torsional load, and scenes where
+torsion is not excited (a cantilever under end forces, a planar or out-of-plane bend of an isotropic
+section).  The coordinates carry no section orientation, so the element has no torsional stiffness and a
+single bending stiffness E w h^3 / 12 in every direction (frame-indifference allows no other): exact for a
+section with I_y = I_z, and in the X–Y plane for any section.  A moment about the centreline does no work on
+it.  For torsion, warping or anisotropic bending use a spatial element with a section (``ne3d_eas``, ``shen``).
+The curvature is rational in the coordinates: Gauss 5 x 1 x 1.
+"""
+
+from ..energies import euler_bernoulli_3d
+from ..shapes import hermite
+from .base import Element
+
+
+def _shape(xi, y, z, length, height, width):
+    return hermite(xi, length)
+
+
+CABLE3D = Element(
+    name="cable3d",
+    dim=3,
+    coordinates=("r", "r_X"),
+    shape=_shape,
+    quadrature=(5, 1, 1),
+    label="cable-3D",
+    description="spatial Euler–Bernoulli ANCF cable (axial strain + curvature, no torsion); slender 3D scenes",
+    density=euler_bernoulli_3d,
+)
