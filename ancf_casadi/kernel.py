@@ -72,11 +72,15 @@ class Kernel:
     hessian: ca.Function  # -> hess (dense, symmetric)
 
 
-@cache
 def element_kernel(
     element: Element, law: Law, quadrature: tuple[int, ...] | None = None, measure: Measure = Measure.GREEN
 ) -> Kernel:
     """The :class:`Kernel` of ``element`` under ``law`` (built once per element, law, rule and measure)."""
+    return _element_kernel(element, law, quadrature, measure)
+
+
+@cache
+def _element_kernel(element: Element, law: Law, quadrature: tuple[int, ...] | None, measure: Measure) -> Kernel:
     U = strain_energy(element, law, quadrature, measure)
     u = ca.SX.sym("u", element.n_dofs)
     geom = ca.SX.sym("geom", 3)
@@ -90,3 +94,6 @@ def element_kernel(
         gradient=ca.Function(f"gU_{tag}", args, [energy, grad], names, ["U", "grad"]),
         hessian=ca.Function(f"hU_{tag}", args, [ca.densify(hess)], names, ["hess"]),
     )
+
+
+element_kernel.cache_info = _element_kernel.cache_info  # type: ignore[attr-defined]
