@@ -67,4 +67,3 @@ def test_spatial_cantilever_converges_to_the_exact_rod(measure):
 def test_spatial_cantilever_reaches_1e9():
     (e64,) = _errors((64,), "reissner")
     assert e64 < 1e-9
-
