@@ -113,10 +113,14 @@ class Rod:
         if not math.isfinite(r) or r == 0:
             raise ValueError(f"radius: must be a finite non-zero number, got {radius!r}")
         a = _positive_or_none("angle", angle)
+        if a is None:
+            raise ValueError("angle: must be a positive finite number, got None")
         return cls(length=abs(r) * a, curvature=(0.0, 0.0, 1.0 / r), **stiffness)
 
-    def params(self, force: np.ndarray) -> np.ndarray:
-        big = 1.0  # placeholder for a rigid stiffness (not used by the graph)
+    def _params(self, force: np.ndarray) -> np.ndarray:
+        """The graph's parameter vector ``[L, EA, GA, GJ, EI_y, EI_z, K0, P]`` (1 stands for a rigid GA or
+        GJ: the graph of a rigid rod does not read it)."""
+        big = 1.0
         return np.array(
             [
                 self.length,
@@ -260,7 +264,7 @@ def solve_rod(rod: Rod, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), steps: in
     tip_ref = reference_centreline(rod, 1)[-1]
 
     def newton(m0, factor):
-        p = rod.params(factor * P)
+        p = rod._params(factor * P)
         for it in range(40):
             r, J = shoot(m0, p, factor * M)
             r = np.asarray(r).ravel()
@@ -286,7 +290,7 @@ def solve_rod(rod: Rod, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), steps: in
             continue
         m0, factor = sol, target
         inc = min(2 * inc, 1.0)
-    traj, strains = (np.asarray(v) for v in path(m0, rod.params(P)))
+    traj, strains = (np.asarray(v) for v in path(m0, rod._params(P)))
     frames = traj[3:12].T.reshape(-1, 3, 3).transpose(0, 2, 1)
     return RodSolution(
         rod=rod,
