@@ -147,6 +147,12 @@ class PointMoment:
                 f"formulation: {self.formulation.value!r} needs r_Y, which element {el.name!r} "
                 "does not have; use 'rotation'"
             )
+        m = self.components(dofs.beam.dim)
+        if dofs.beam.dim == 3 and not el.has_section and (m[0] != 0.0 or m[1] != 0.0):
+            raise ValueError(
+                f"value: element {el.name!r} has no section gradients, so M_x and M_y do no work on it; "
+                "only M_z (the rotation of r_X in the X–Y plane) applies"
+            )
         if self.formulation is MomentFormulation.SECTION and dofs.beam.dim != 2:
             raise ValueError("formulation: 'section' is planar; use 'rotation' or 'eq22' in 3D")
 

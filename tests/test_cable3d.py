@@ -67,3 +67,11 @@ def test_spatial_cantilever_converges_to_the_exact_rod(measure):
 def test_spatial_cantilever_reaches_1e9():
     (e64,) = _errors((64,), "reissner")
     assert e64 < 1e-9
+
+
+def test_moments_that_do_no_work_on_the_cable_are_rejected():
+    """M_x and M_y act on r_Y and r_Z, which a cable does not have: before, they were silently ignored."""
+    beam = ac.Beam("cable3d", L, H, W, 2)
+    with pytest.raises(ValueError, match="^value: element 'cable3d' has no section gradients"):
+        ac.Model(beam, ac.isotropic(E, 0.0), [CLAMP], [ac.PointMoment(L, (0.0, 1.0, 0.0))])
+    ac.Model(beam, ac.isotropic(E, 0.0), [CLAMP], [ac.PointMoment(L, (0.0, 0.0, 1.0))])  # M_z applies
