@@ -93,6 +93,28 @@ def test_curved_reference_arc():
     np.testing.assert_allclose(bent.tip[:2], [math.sin(k * L) / k, (1 - math.cos(k * L)) / k], atol=1e-11)
 
 
+def test_quarter_circle_out_of_plane_small_load():
+    """Curved reference with torsion: a quarter-circle cantilever under an out-of-plane tip force deflects by
+    P R^3 / EI pi/4 + P R^3 / GJ (3 pi/4 - 2) (linear theory, Castigliano)."""
+    R, EI, GJ, P = 2.0, 3.0, 1.3, 1e-7
+    sol = an.solve_rod(an.Rod.arc(R, math.pi / 2, EA=1e13, EI_z=EI, GJ=GJ), force=(0.0, 0.0, P))
+    ref = P * R**3 / EI * math.pi / 4 + P * R**3 / GJ * (3 * math.pi / 4 - 2)
+    assert sol.tip_displacement[2] == pytest.approx(ref, rel=1e-9)
+
+
+def test_end_moment_in_space_makes_a_helix():
+    """n = 0 and isotropic bending: d1' = (m x d1) / EI with m constant, so d1 turns about m at the rate
+    |m| / EI whatever GJ: the centreline is a helix about m (closed form), unstretched."""
+    EI, GJ, L = 2.0, 0.7, 1.5
+    m = np.array([0.3, -0.5, 0.9])
+    sol = an.solve_rod(an.Rod(L, EA=1e3, EI_z=EI, GJ=GJ), moment=m)
+    k = np.linalg.norm(m) / EI
+    a, e1 = m / np.linalg.norm(m), np.array([1.0, 0.0, 0.0])
+    par = a * a[0]
+    tip = par * L + ((e1 - par) * math.sin(k * L) + np.cross(a, e1) * (1 - math.cos(k * L))) / k
+    np.testing.assert_allclose(sol.tip, tip, rtol=0, atol=1e-12)
+
+
 def test_spatial_rod_anisotropic_bending_and_torsion():
     """Small loads: deflections P L^3 / 3EI about each axis; a pure torque twists a straight rod by
     M L / GJ about its axis and leaves it straight (closed forms)."""

@@ -25,8 +25,8 @@ curvature ``K0`` (material components) makes it a circular arc or helix, e.g. ``
 radius R in the X–Y plane turning towards +Y (:meth:`Rod.arc`).
 
 Numerics: the initial value problem is integrated by the classical fourth-order Runge–Kutta scheme with
-``steps`` equal steps (error O(h^4); the frame is re-orthonormalised at the end only, its drift is of the
-same order); the unknown root moment ``m(0)`` is found by Newton on ``m(L) = M`` with the exact Jacobian (casadi
+``steps`` equal steps (error O(h^4); the frame is integrated as a matrix, its drift from orthonormality is
+of the same order); the unknown root moment ``m(0)`` is found by Newton on ``m(L) = M`` with the exact Jacobian (casadi
 AD through the integrator), and the load is applied in increments when a full Newton fails.  One casadi
 graph per (measure, shear, torsion, steps), with the rod's stiffnesses, curvature, length and loads as
 symbolic inputs.
@@ -191,7 +191,7 @@ def _strains(measure: RodMeasure, shear: bool, torsion: bool, n_m, m_m, p):
         return gamma, k0 + mk
     # Green rod: n1 = lam (EA (lam^2 - 1) / 2 - s), s = sum m_i^2 / C_i
     s = m_m[1] ** 2 / EIy + m_m[2] ** 2 / EIz + (m_m[0] ** 2 / GJ if torsion else 0)
-    lam = 1 + n_m[0] / EA
+    lam = 1 + n_m[0] / EA  # Newton from the linear estimate: quadratic, 12 iterations reach round-off
     for _ in range(12):
         f = lam * (EA * (lam**2 - 1) / 2 - s) - n_m[0]
         lam = lam - f / (EA * (3 * lam**2 - 1) / 2 - s)
@@ -274,6 +274,8 @@ def solve_rod(rod: Rod, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), steps: in
             m0 = m0 + dm
             if not np.all(np.isfinite(m0)) or np.max(np.abs(dm)) > 1e3 * scale:
                 return None, it
+            if np.max(np.abs(dm)) <= 1e-14 * scale:  # the residual is at its round-off floor
+                return m0, it + 1
         return None, it
 
     m0 = np.zeros(3)
