@@ -8,8 +8,11 @@ Where it applies: slender spatial beams whose section never twists — no torsio
 torsion is not excited (a cantilever under end forces, a planar or out-of-plane bend of an isotropic
 section).  The coordinates carry no section orientation, so the element has no torsional stiffness and a
 single bending stiffness E w h^3 / 12 in every direction (frame-indifference allows no other): exact for a
-section with I_y = I_z, and in the X–Y plane for any section.  A moment about the centreline does no work on
-it.  For torsion, warping or anisotropic bending use a spatial element with a section (``ne3d_eas``, ``shen``).
+section with I_y = I_z, and in the X–Y plane for any section.  Point moments: M_z only (the rotation of
+r_X in the X–Y plane); M_x and M_y act on section gradients it does not have, and the model rejects them.
+The rod-consistent clamp fixes r and the direction of r_X, not its length: ``Clamp(0, free=("r_X.x",))``
+(the full clamp also forbids axial strain at the root, an error of order h in the axial stretch).  For
+torsion, warping or anisotropic bending use a spatial element with a section (``ne3d_eas``, ``shen``).
 The curvature is rational in the coordinates: Gauss 5 x 1 x 1.
 """
 
