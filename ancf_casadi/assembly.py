@@ -149,7 +149,7 @@ def model_functions(model: Model) -> ModelFunctions:
     u = Pf @ up + P @ x
     q = ca.DM(model.q_ref) + u
     # elastic part: the element kernel mapped over the mesh, scattered
-    kernel = element_kernel(el, model.material.law)
+    kernel = element_kernel(el, model.material.law, measure=model.material.measure)
     ue = ca.reshape(u[dofs.element_dofs().ravel().tolist()], n_e, n_el)
     geom = ca.DM(beam.geom)
 

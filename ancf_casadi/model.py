@@ -17,6 +17,7 @@ import numpy as np
 from .assembly import ModelFunctions, Scatter, mass_matrix, model_functions
 from .constraints import Support
 from .dofs import DofMap
+from .energies import check_measure
 from .loads import Load
 from .materials import Material
 from .mesh import Beam
@@ -67,6 +68,7 @@ class Model:
                 f"law: {self.material.law.value!r} is for {self.material.law.dim}D elements; "
                 f"element {el.name!r} is {el.dim}D"
             )
+        check_measure(el, self.material.measure)
         dofs = self.dofs
         for i, c in enumerate(self.constraints):
             if not isinstance(c, Support):
