@@ -17,11 +17,6 @@ from dataclasses import dataclass
 import casadi as ca
 
 
-def paper_shear_factor(nu: float) -> float:
-    """Timoshenko's factor for a rectangle, 10(1+nu)/(12+11nu): the paper's (unstated) choice."""
-    return 10.0 * (1.0 + nu) / (12.0 + 11.0 * nu)
-
-
 class Law(enum.Enum):
     PLANE_STRESS = "plane_stress"
     PLANE_STRAIN = "plane_strain"
@@ -40,6 +35,18 @@ def _check_finite(name: str, value: float) -> float:
     if not math.isfinite(v):
         raise ValueError(f"{name}: must be finite, got {value!r}")
     return v
+
+
+def paper_shear_factor(nu: float) -> float:
+    """Timoshenko's factor for a rectangle, 10(1+nu)/(12+11nu): the paper's (unstated) choice.
+
+    ``nu`` must be a Poisson's ratio of an isotropic material, in (-1, 0.5) as for :class:`Material`
+    (the formula's pole at -12/11 and its zero at -1 lie outside).
+    """
+    v = _check_finite("nu", nu)
+    if not -1.0 < v < 0.5:
+        raise ValueError(f"nu: Poisson's ratio must lie in (-1, 0.5), got {nu}")
+    return 10.0 * (1.0 + v) / (12.0 + 11.0 * v)
 
 
 @dataclass(frozen=True)
