@@ -15,142 +15,12 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
 from ..solution import SolveError, StaticSolution, Status, StepResult
+from .ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
 
-
-def _scaling(model) -> tuple[np.ndarray, float]:
-    beam = model.beam
-    d = model.x_scale
-    s = beam.length / (model.material.E * beam.second_moment)
-    return d, s
-
-
-class _Recorder(ca.Callback):
-    """IPOPT iteration callback that stores the iterates."""
-
-    def __init__(self, name: str, nx: int, np_: int):
-        ca.Callback.__init__(self)
-        self.nx, self.np_ = nx, np_
-        self.iterates: list[np.ndarray] = []
-        self.construct(name, {})
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        n = ca.nlpsol_out(i)
-        if n in ("f",):
-            return ca.Sparsity.scalar()
-        if n in ("x", "lam_x"):
-            return ca.Sparsity.dense(self.nx)
-        if n == "lam_p":
-            return ca.Sparsity.dense(self.np_)
-        return ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        self.iterates.append(np.asarray(arg[0]).ravel().copy())
-        return [0]
-
-
-@dataclass(frozen=True)
-class Ipopt:
-    """IPOPT on the scaled total potential with the exact assembled Hessian.
-
-    ``tol`` is IPOPT's (scaled) tolerance on the gradient; ``record_history`` stores every iterate.
-    """
-
-    tol: float = 1e-10
-    max_iter: int = 200
-    linear_solver: str = "mumps"
-    print_level: int = 0
-    record_history: bool = False
-
-    def prepare(self, model) -> PreparedIpopt:
-        if not model.conservative:
-            raise ValueError(
-                "loads: a non-conservative load (moment formulation 'eq22') has no potential to "
-                "minimise; use Newton() or the 'rotation' moment formulation"
-            )
-        return PreparedIpopt(self, model)
-
-
-class PreparedIpopt:
-    def __init__(self, options: Ipopt, model):
-        self.options, self.model = options, model
-        f = model.functions
-        d, s = _scaling(model)
-        self.d, self.s = d, s
-        z = ca.MX.sym("z", model.n_free)
-        p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
-        lam, mat = p[0], p[1:]
-        x = ca.DM(model.x_ref) + ca.DM(d) * z
-        D = ca.diag(ca.DM(d))
-        obj = s * f.potential(x, lam, mat)
-        grad = s * (D @ f.residual(x, lam, mat))
-        hess = s * (D @ f.tangent(x, lam, mat) @ D)
-        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", 0)
-        grad_f = ca.Function("nlp_grad_f", [z, p], [obj, grad], ["x", "p"], ["f", "grad_f_x"])
-        hess_lag = ca.Function(
-            "nlp_hess_l",
-            [z, p, lam_f, lam_g],
-            [ca.triu(lam_f * hess)],
-            ["x", "p", "lam_f", "lam_g"],
-            ["triu_hess_gamma_x_x"],
-        )
-        opts = {
-            "grad_f": grad_f,
-            "hess_lag": hess_lag,
-            "print_time": False,
-            "ipopt.tol": options.tol,
-            "ipopt.acceptable_iter": 0,
-            "ipopt.max_iter": options.max_iter,
-            "ipopt.print_level": options.print_level,
-            "ipopt.linear_solver": options.linear_solver,
-            "ipopt.sb": "yes",
-        }
-        self.recorder = None
-        if options.record_history:
-            self.recorder = _Recorder("ipopt_history", model.n_free, 4)
-            opts["iteration_callback"] = self.recorder
-        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)
-
-    def solve(self, x0: np.ndarray, lam: float) -> StepResult:
-        m = self.model
-        z0 = (np.asarray(x0) - m.x_ref) / self.d
-        if self.recorder is not None:
-            self.recorder.iterates.clear()
-        try:
-            out = self.solver(x0=z0, p=[lam, *m.mat])
-        except RuntimeError as exc:
-            return StepResult(np.asarray(x0), Status.SOLVER_ERROR, 0, str(exc))
-        stats = self.solver.stats()
-        x = m.x_ref + self.d * np.asarray(out["x"]).ravel()
-        ret = stats.get("return_status", "")
-        iters = int(stats.get("iter_count", 0))
-        if stats.get("success", False) and np.all(np.isfinite(x)):
-            status = Status.CONVERGED
-        elif ret == "Maximum_Iterations_Exceeded":
-            status = Status.MAX_ITERATIONS
-        elif not np.all(np.isfinite(x)) or "Diverg" in ret:
-            status = Status.DIVERGED
-        else:
-            status = Status.SOLVER_ERROR
-        history = ()
-        if self.recorder is not None:
-            history = tuple(m.x_ref + self.d * it for it in self.recorder.iterates)
-        return StepResult(x, status, iters, f"IPOPT: {ret}", history)
+__all__ = ["Ipopt", "Newton", "PreparedIpopt", "PreparedNewton", "Stepping", "roundoff_floor", "solve_static"]
 
 
 @dataclass(frozen=True)
@@ -190,7 +60,10 @@ class PreparedNewton:
         opt, mat = self.options, self.model.mat
         x = np.asarray(x0, dtype=float).copy()
         history = [x.copy()] if opt.record_history else []
-        r, dx = self.step(x, lam, mat)
+        try:
+            r, dx = self.step(x, lam, mat)
+        except RuntimeError as exc:
+            return StepResult(x, Status.SOLVER_ERROR, 0, f"singular tangent ({_first_line(exc)})", tuple(history))
         norm = self._norm(r)
         for it in range(opt.max_iter + 1):
             if not math.isfinite(norm):
@@ -213,7 +86,11 @@ class PreparedNewton:
             t = 1.0
             while True:
                 x_new = x + t * dx
-                r_new, dx_new = self.step(x_new, lam, mat)
+                try:
+                    r_new, dx_new = self.step(x_new, lam, mat)
+                except RuntimeError as exc:
+                    detail = f"singular tangent ({_first_line(exc)})"
+                    return StepResult(x, Status.SOLVER_ERROR, it + 1, detail, tuple(history))
                 norm_new = self._norm(r_new)
                 if not opt.line_search or norm_new < norm or t < 1e-3 or norm < 1e3 * opt.tol:
                     break
@@ -222,6 +99,65 @@ class PreparedNewton:
             if opt.record_history:
                 history.append(x.copy())
         return StepResult(x, Status.MAX_ITERATIONS, opt.max_iter, f"scaled residual {norm:.2e}", tuple(history))
+
+
+def _first_line(exc: Exception) -> str:
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    return lines[-1] if lines else type(exc).__name__
+
+
+@dataclass(frozen=True)
+class Stepping:
+    """Load-step control of :func:`solve_static`: every solve ends in bounded time.
+
+    Args:
+        min_increment: the smallest load increment, relative to the load span ``|lam - lam0|`` (default
+            1e-6); a failed step whose halved increment falls below it ends the solve (``step_too_small``).
+        max_steps: at most this many corrector solves, accepted and rejected together (default 1000).
+        max_time: wall-time bound in seconds for the whole load path (default 600), checked between
+            solves; ``None`` for no bound.  One IPOPT solve is bounded by :attr:`Ipopt.max_time`, one
+            Newton solve by its ``max_iter``.
+        grow: after two accepted steps in a row the increment grows by this factor (default 2), up to
+            the initial ``(lam - lam0) / steps``, so that one hard step does not slow the rest of the path.
+    """
+
+    min_increment: float = 1e-6
+    max_steps: int = 1000
+    max_time: float | None = 600.0
+    grow: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not (_is_number(self.min_increment) and 0 < self.min_increment < 1):
+            raise ValueError(f"min_increment: must lie in (0, 1), got {self.min_increment!r}")
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"max_steps: must be a positive integer, got {self.max_steps!r}")
+        if self.max_time is not None and not (_is_number(self.max_time) and self.max_time > 0):
+            raise ValueError(f"max_time: must be a positive number of seconds or None, got {self.max_time!r}")
+        if not (_is_number(self.grow) and self.grow >= 1):
+            raise ValueError(f"grow: must be a number >= 1, got {self.grow!r}")
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_call(model, solver, lam, lam0, steps, max_halvings, x0, prepared) -> None:
+    if not isinstance(solver, (Ipopt, Newton)):
+        hint = " (e.g. ac.Ipopt() or ac.Newton())" if isinstance(solver, str) else ""
+        raise ValueError(f"solver: expected an Ipopt or Newton options object{hint}, got {solver!r}")
+    for name, v in (("lam", lam), ("lam0", lam0)):
+        if not _is_number(v):
+            raise ValueError(f"{name}: must be a finite number, got {v!r}")
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise ValueError(f"steps: must be >= 1, got {steps}")
+    if isinstance(max_halvings, bool) or not isinstance(max_halvings, int) or max_halvings < 0:
+        raise ValueError(f"max_halvings: must be a non-negative integer, got {max_halvings!r}")
+    if x0 is not None:
+        x = np.asarray(x0, dtype=float)
+        if x.shape != (model.n_free,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"x0: must be {model.n_free} finite free displacements, got shape {x.shape}")
+    if prepared is not None and getattr(prepared, "model", None) is not model:
+        raise ValueError("prepared: was prepared for another model")
 
 
 def solve_static(
@@ -234,48 +170,70 @@ def solve_static(
     raise_on_failure: bool = True,
     prepared=None,
     lam0: float = 0.0,
+    stepping: Stepping | None = None,
 ) -> StaticSolution:
     """Equilibrium of ``model`` at load factor ``lam``, starting from the equilibrium ``x0`` at ``lam0``
     (default: the unloaded reference).
 
     The load is applied in ``steps`` equal increments from ``lam0``; an increment whose solve fails is halved (at most
-    ``max_halvings`` times in a row), so large loads reach their full value.  Returns a
+    ``max_halvings`` times in a row, and never below ``stepping.min_increment``) and grows again after easy
+    steps, so large loads reach their full value; ``stepping`` (:class:`Stepping`) bounds the number of solves
+    and the wall time.  Before any graph is built the supports are checked for free rigid-body motions and the
+    size of the problem against this machine (:mod:`ancf_casadi.diagnostics`).  Returns a
     :class:`StaticSolution`; raises :class:`SolveError` (carrying the partial solution) on failure unless
     ``raise_on_failure`` is false.  ``prepared`` reuses a solver prepared for this model.
     """
-    if steps < 1:
-        raise ValueError(f"steps: must be >= 1, got {steps}")
-    if not math.isfinite(lam):
-        raise ValueError(f"lam: must be finite, got {lam}")
-    solver = solver or Ipopt()
+    from .. import diagnostics
+
+    solver = Ipopt() if solver is None else solver
+    stepping = Stepping() if stepping is None else stepping
+    if not isinstance(stepping, Stepping):
+        raise ValueError(f"stepping: expected a Stepping options object, got {stepping!r}")
+    _check_call(model, solver, lam, lam0, steps, max_halvings, x0, prepared)
     t0 = time.perf_counter()
-    prepared = prepared or solver.prepare(model)
+    if prepared is None:
+        diagnostics.check_supports(model)
+        diagnostics.check_size(model, load_steps=steps)
+        prepared = solver.prepare(model)
     build_s = time.perf_counter() - t0
     x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
     t0 = time.perf_counter()
-    lam_c, inc, halvings, iters = float(lam0), (lam - lam0) / steps, 0, 0
+    span = abs(lam - lam0)
+    inc0 = (lam - lam0) / steps
+    min_inc = stepping.min_increment * span
+    lam_c, inc, halvings, successes, iters, solves = float(lam0), inc0, 0, 0, 0, 0
     accepted: list[float] = []
     history: list[np.ndarray] = []
     status, detail = Status.CONVERGED, ""
     while abs(lam - lam_c) > 1e-14 * max(1.0, abs(lam)):
+        if solves >= stepping.max_steps:
+            status, detail = Status.MAX_ITERATIONS, f"max_steps: {solves} load steps without reaching the load"
+            break
+        if stepping.max_time is not None and time.perf_counter() - t0 > stepping.max_time:
+            status, detail = Status.MAX_ITERATIONS, f"max_time: wall-time bound of {stepping.max_time:g} s reached"
+            break
         target = lam_c + inc
-        if (inc > 0 and target > lam) or (inc < 0 and target < lam):
+        if (inc > 0 and target > lam - 0.5 * min_inc) or (inc < 0 and target < lam + 0.5 * min_inc):
             target = lam
         res = prepared.solve(x, target)
+        solves += 1
         iters += res.iterations
         history.extend(res.history)
         if res.status.ok:
             x, lam_c, halvings = res.x, target, 0
             accepted.append(target)
+            successes += 1
+            if successes >= 2:
+                inc = math.copysign(min(abs(inc) * stepping.grow, abs(inc0)), inc0)
             continue
-        status, detail = res.status, res.detail
+        successes = 0
         halvings += 1
-        if halvings > max_halvings:
-            status = Status.STEP_TOO_SMALL
-            detail = f"last failure at lam = {target:g}: {res.status.value} ({res.detail})"
-            break
         inc /= 2
-        status = Status.CONVERGED
+        if halvings > max_halvings or abs(inc) < min_inc:
+            why = f"{max_halvings} halvings in a row" if halvings > max_halvings else "the minimum increment"
+            status = Status.STEP_TOO_SMALL
+            detail = f"{why}; last failure at lam = {target:g}: {res.status.value} ({res.detail})"
+            break
     sol = StaticSolution(
         model, x, lam_c, status, iters, build_s, time.perf_counter() - t0, tuple(accepted), tuple(history), detail
     )

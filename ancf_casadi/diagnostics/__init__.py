@@ -1,0 +1,29 @@
+"""Diagnostics: pure functions on a model or a solution, used before any graph is built or after a solve.
+
+* :mod:`.supports` — rigid-body motions that the supports leave free (a static solve would be singular);
+* :mod:`.size` — estimated memory and time against this machine, with a refusal and a warning limit;
+* :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings.
+"""
+
+from .sanity import DENSE_LIMIT, STRAIN_LIMIT, STRETCH_LIMIT, Sanity, assess, assess_state, max_strain, stability
+from .size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
+from .supports import check_supports, free_rigid_motions, rigid_modes
+
+__all__ = [
+    "DENSE_LIMIT",
+    "STRAIN_LIMIT",
+    "STRETCH_LIMIT",
+    "Sanity",
+    "SizeEstimate",
+    "SizeWarning",
+    "assess",
+    "assess_state",
+    "check_size",
+    "check_supports",
+    "estimate",
+    "free_rigid_motions",
+    "machine_memory",
+    "max_strain",
+    "rigid_modes",
+    "stability",
+]

@@ -1,0 +1,232 @@
+"""IPOPT for statics: the scaled total potential with the exact sparse Hessian, a tolerance that follows
+the round-off floor of the problem, and every result checked (and polished) on the model's own residual.
+
+See :mod:`ancf_casadi.solvers.statics` for the scaling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..solution import Status, StepResult
+
+
+def _scaling(model) -> tuple[np.ndarray, float]:
+    beam = model.beam
+    d = model.x_scale
+    s = beam.length / (model.material.E * beam.second_moment)
+    return d, s
+
+
+class _Recorder(ca.Callback):
+    """IPOPT iteration callback that stores the iterates."""
+
+    def __init__(self, name: str, nx: int, np_: int):
+        ca.Callback.__init__(self)
+        self.nx, self.np_ = nx, np_
+        self.iterates: list[np.ndarray] = []
+        self.construct(name, {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        n = ca.nlpsol_out(i)
+        if n in ("f",):
+            return ca.Sparsity.scalar()
+        if n in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if n == "lam_p":
+            return ca.Sparsity.dense(self.np_)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.iterates.append(np.asarray(arg[0]).ravel().copy())
+        return [0]
+
+
+@dataclass(frozen=True)
+class Ipopt:
+    """IPOPT on the scaled total potential with the exact assembled Hessian.
+
+    ``tol`` is the requested (scaled) tolerance on the gradient.  IPOPT is given ``max(tol, floor)`` with
+    ``floor = roundoff * eps * max_i sum_j |K_ij|`` for the scaled tangent ``K`` at the reference: the
+    round-off of the scaled gradient at scaled displacements of order one.  It grows with the third power
+    of the number of elements (the bending stiffness of an element, ``EI / l_e^3``, does): measured on the
+    slender ``cable`` cantilever, the residual at Newton's converged point is 6e-11 at 100 elements, 8e-8 at
+    1000 and 7e-6 at 4000; below it IPOPT cannot converge and runs to ``max_iter``.
+
+    Every result is then checked on the model's own residual and polished with at most ``polish`` Newton
+    steps: it is accepted when the scaled residual is below ``tol`` or the scaled Newton correction below
+    ``xtol`` (the residual is then at its round-off floor), or, failing that, when IPOPT converged or its
+    point is already within ``max(tol, floor)``.  So a stop next to the solution
+    (``Search_Direction_Becomes_Too_Small``, ``Maximum_Iterations_Exceeded`` at a tiny dual infeasibility)
+    counts as converged, and the result carries Newton's accuracy.  ``max_time`` bounds one solve in
+    seconds (IPOPT's ``max_wall_time``); ``record_history`` stores every IPOPT iterate.
+    """
+
+    tol: float = 1e-10
+    max_iter: int = 200
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    record_history: bool = False
+    roundoff: float = 1.0
+    polish: int = 4
+    xtol: float = 1e-10
+    max_time: float = 300.0
+
+    def __post_init__(self) -> None:
+        for name in ("tol", "roundoff", "xtol", "max_time"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: must be a positive number, got {v!r}")
+        for name in ("max_iter", "polish"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name}: must be a non-negative integer, got {v!r}")
+
+    def prepare(self, model) -> PreparedIpopt:
+        if not model.conservative:
+            raise ValueError(
+                "loads: a non-conservative load (moment formulation 'eq22') has no potential to "
+                "minimise; use Newton() or the 'rotation' moment formulation"
+            )
+        return PreparedIpopt(self, model)
+
+
+def roundoff_floor(model, lam: float = 0.0) -> float:
+    """``eps * max_i sum_j |K_ij|`` of the scaled tangent ``s D K D`` at the reference: the round-off of the
+    scaled gradient at scaled displacements of order one (one evaluation of the model's tangent)."""
+    d, s = _scaling(model)
+    K = model.functions.tangent(model.x_ref, lam, model.mat)
+    if K.nnz() == 0:
+        return 0.0
+    rows, cols = (np.asarray(i) for i in K.sparsity().get_triplet())
+    vals = np.abs(np.asarray(K.nonzeros()).ravel() * d[rows] * d[cols] * s)
+    kmax = float(np.max(np.bincount(rows, vals, minlength=K.shape[0])))
+    return float(np.finfo(float).eps * kmax) if math.isfinite(kmax) else 0.0
+
+
+class PreparedIpopt:
+    def __init__(self, options: Ipopt, model):
+        self.options, self.model = options, model
+        f = model.functions
+        d, s = _scaling(model)
+        self.d, self.s = d, s
+        self.floor = options.roundoff * roundoff_floor(model)
+        self.tol = max(options.tol, self.floor)
+        self.step = f.newton_step
+        z = ca.MX.sym("z", model.n_free)
+        p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
+        lam, mat = p[0], p[1:]
+        x = ca.DM(model.x_ref) + ca.DM(d) * z
+        D = ca.diag(ca.DM(d))
+        obj = s * f.potential(x, lam, mat)
+        grad = s * (D @ f.residual(x, lam, mat))
+        hess = s * (D @ f.tangent(x, lam, mat) @ D)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", 0)
+        grad_f = ca.Function("nlp_grad_f", [z, p], [obj, grad], ["x", "p"], ["f", "grad_f_x"])
+        hess_lag = ca.Function(
+            "nlp_hess_l",
+            [z, p, lam_f, lam_g],
+            [ca.triu(lam_f * hess)],
+            ["x", "p", "lam_f", "lam_g"],
+            ["triu_hess_gamma_x_x"],
+        )
+        opts = {
+            "grad_f": grad_f,
+            "hess_lag": hess_lag,
+            "print_time": False,
+            "ipopt.tol": self.tol,
+            "ipopt.acceptable_iter": 0,
+            "ipopt.max_iter": options.max_iter,
+            "ipopt.max_wall_time": float(options.max_time),
+            "ipopt.print_level": options.print_level,
+            "ipopt.linear_solver": options.linear_solver,
+            "ipopt.sb": "yes",
+        }
+        self.recorder = None
+        if options.record_history:
+            self.recorder = _Recorder("ipopt_history", model.n_free, 4)
+            opts["iteration_callback"] = self.recorder
+        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)
+
+    def _norm(self, r) -> float:
+        return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
+
+    def polish(self, x: np.ndarray, lam: float) -> tuple[np.ndarray, float, float]:
+        """At most ``polish`` Newton steps from x: (best x, its scaled residual, residual at x); the best x
+        has a residual below ``tol`` or a Newton correction below ``xtol`` when its residual is reported
+        as 0 < r, else the point of lowest residual with ``-r``."""
+        opt, mat = self.options, self.model.mat
+        best_x, best_norm, first = x, math.inf, math.inf
+        for it in range(opt.polish + 1):
+            try:
+                r, dx = self.step(x, lam, mat)
+            except RuntimeError:
+                break
+            norm = self._norm(r)
+            if it == 0:
+                first = norm
+            if not math.isfinite(norm):
+                break
+            if norm < best_norm:
+                best_x, best_norm = x, norm
+            if norm <= opt.tol:
+                return x, norm, first
+            dx = np.asarray(dx).ravel()
+            if not np.all(np.isfinite(dx)):
+                break
+            if float(np.max(np.abs(dx / self.d), initial=0.0)) <= opt.xtol:
+                return x + dx, norm, first  # the residual is at its round-off floor
+            x = x + dx
+        return best_x, -best_norm, first
+
+    def solve(self, x0: np.ndarray, lam: float) -> StepResult:
+        m = self.model
+        z0 = (np.asarray(x0) - m.x_ref) / self.d
+        if self.recorder is not None:
+            self.recorder.iterates.clear()
+        try:
+            out = self.solver(x0=z0, p=[lam, *m.mat])
+        except RuntimeError as exc:
+            return StepResult(np.asarray(x0), Status.SOLVER_ERROR, 0, str(exc))
+        stats = self.solver.stats()
+        x = m.x_ref + self.d * np.asarray(out["x"]).ravel()
+        ret = stats.get("return_status", "")
+        iters = int(stats.get("iter_count", 0))
+        history: tuple[np.ndarray, ...] = ()
+        if self.recorder is not None:
+            history = tuple(m.x_ref + self.d * it for it in self.recorder.iterates)
+        if not np.all(np.isfinite(x)):
+            return StepResult(x, Status.DIVERGED, iters, f"IPOPT: {ret}", history)
+        success = bool(stats.get("success", False))
+        near = success or self._norm(m.functions.residual(x, lam, m.mat)) <= 1e3 * self.tol
+        if near:
+            xp, norm, first = self.polish(x, lam)
+            if norm >= 0 or -norm <= self.tol or success:
+                word = "" if success else ", accepted on the model's residual"
+                if norm < 0 and first <= -norm:
+                    xp, norm = x, -first
+                detail = f"IPOPT: {ret}{word} (scaled residual {abs(norm):.2e})"
+                return StepResult(xp, Status.CONVERGED, iters, detail, history)
+        if ret == "Maximum_Iterations_Exceeded":
+            status = Status.MAX_ITERATIONS
+        elif "Diverg" in ret:
+            status = Status.DIVERGED
+        else:
+            status = Status.SOLVER_ERROR
+        return StepResult(x, status, iters, f"IPOPT: {ret}", history)
