@@ -20,7 +20,7 @@ from .mesh import Beam
 from .model import Model, ModelFunctions
 from .solution import SolveError, StaticSolution, Status
 from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
-from .solvers.statics import Ipopt, Newton, solve_static
+from .solvers.statics import Ipopt, Newton, Stepping, solve_static
 
 __version__ = "0.1.0"
 
@@ -49,6 +49,7 @@ __all__ = [
     "SolveError",
     "StaticSolution",
     "Status",
+    "Stepping",
     "Symmetry",
     "analytic",
     "continue_path",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -68,6 +69,25 @@ class StaticSolution:
     @property
     def q(self) -> np.ndarray:
         return self.model.full(self.x)
+
+    @cached_property
+    def sanity(self):
+        """Largest strain, stability and warnings (:func:`ancf_casadi.diagnostics.assess`, computed once)."""
+        from .diagnostics import assess
+
+        return assess(self)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.sanity.warnings
+
+    @property
+    def max_strain(self) -> float:
+        return self.sanity.max_strain
+
+    @property
+    def stable(self) -> bool:
+        return self.sanity.stable
 
     def point(self, x: float) -> dict:
         """Position, displacement and rotation (rad, of r_X in the X–Y plane, unwrapped from the root) at X."""

@@ -7,7 +7,7 @@
 
 from .sanity import DENSE_LIMIT, STRAIN_LIMIT, STRETCH_LIMIT, Sanity, assess, assess_state, max_strain, stability
 from .size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
-from .supports import check_supports, free_rigid_motions, rigid_modes
+from .supports import SupportWarning, check_supports, free_rigid_motions, rigid_modes
 
 __all__ = [
     "DENSE_LIMIT",
@@ -16,6 +16,7 @@ __all__ = [
     "Sanity",
     "SizeEstimate",
     "SizeWarning",
+    "SupportWarning",
     "assess",
     "assess_state",
     "check_size",

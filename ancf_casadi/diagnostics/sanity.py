@@ -102,7 +102,7 @@ def stability(model, x, lam: float) -> tuple[float | None, int]:
     n = Ks.shape[0]
     if n == 0:
         return None, 0
-    kmax = float(np.max(np.abs(np.asarray(Ks.nonzeros()))), initial=0.0) if Ks.nnz() else 0.0
+    kmax = float(np.max(np.abs(np.asarray(Ks.nonzeros())), initial=0.0)) if Ks.nnz() else 0.0
     tol = 1e3 * np.finfo(float).eps * max(kmax, 1.0)
     if n <= DENSE_LIMIT:
         ev = float(np.linalg.eigvalsh(np.array(ca.densify(Ks)))[0])

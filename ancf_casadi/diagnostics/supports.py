@@ -9,6 +9,8 @@ coordinates: a handful of columns, cheap at any mesh size.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 _AXES = "xyz"
@@ -95,13 +97,30 @@ def _canonical(basis: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def check_supports(model) -> None:
-    """Raise ``ValueError`` (naming ``constraints``) when the supports leave a rigid-body motion free."""
+class SupportWarning(UserWarning):
+    """Supports that leave a rotation free: only the loads (their geometric stiffness) can hold it."""
+
+
+def check_supports(model) -> tuple[str, ...]:
+    """Check the supports of ``model`` for a static solve; returns the free rigid-body motions.
+
+    A free translation leaves the tangent singular whatever the loads (the energy and a dead load's work
+    change linearly along it): ``ValueError`` naming ``constraints``.  A free rotation alone (a single
+    pin) can be held by the loads' geometric stiffness, as a pendulum hangs: a :class:`SupportWarning`.
+    """
     free = free_rigid_motions(model)
     if not free:
-        return
-    what = "nothing holds the beam" if model.fixed.size == 0 else "the supports leave the beam free to move"
-    raise ValueError(
-        f"constraints: {what}; free rigid-body motion{'s' if len(free) > 1 else ''}: {', '.join(free)} "
-        "(a static equilibrium needs them removed: add a Clamp, or Pins that hold every motion)"
+        return free
+    listed = f"free rigid-body motion{'s' if len(free) > 1 else ''}: {', '.join(free)}"
+    if any(f.startswith("translation") for f in free):
+        what = "nothing holds the beam" if model.fixed.size == 0 else "the supports leave the beam free to move"
+        raise ValueError(
+            f"constraints: {what}; {listed} (a static equilibrium needs them removed: add a Clamp, or Pins "
+            "that hold every translation)"
+        )
+    warnings.warn(
+        f"constraints: {listed}; only the loads can hold it, and an equilibrium may be unstable",
+        SupportWarning,
+        stacklevel=3,
     )
+    return free

@@ -192,8 +192,8 @@ def solve_static(
     _check_call(model, solver, lam, lam0, steps, max_halvings, x0, prepared)
     t0 = time.perf_counter()
     if prepared is None:
-        diagnostics.check_supports(model)
         diagnostics.check_size(model, load_steps=steps)
+        diagnostics.check_supports(model)
         prepared = solver.prepare(model)
     build_s = time.perf_counter() - t0
     x = model.x_ref.copy() if x0 is None else np.asarray(x0, dtype=float).copy()
