@@ -300,7 +300,9 @@ def test_huge_stretch_is_flagged():
 
 def test_sparse_inertia_agrees_with_the_dense_eigensolve(monkeypatch):
     stable = ac.solve_static(cantilever(n=20), ac.Newton())
-    model, x_up = _pinned_up()
+    model, x0 = _pinned_up()
+    with pytest.warns(diagnostics.SupportWarning):
+        x_up = ac.solve_static(model, ac.Newton(), x0=x0).x
     dense = [sanity.stability(stable.model, stable.x, 1.0), sanity.stability(model, x_up, 1.0)]
     monkeypatch.setattr(sanity, "DENSE_LIMIT", 0)
     sparse = [sanity.stability(stable.model, stable.x, 1.0), sanity.stability(model, x_up, 1.0)]

@@ -126,8 +126,8 @@ class PreparedIpopt:
         f = model.functions
         d, s = _scaling(model)
         self.d, self.s = d, s
-        self.floor = options.roundoff * roundoff_floor(model)
-        self.tol = max(options.tol, self.floor)
+        self.floor = roundoff_floor(model)
+        self.tol = max(options.tol, options.roundoff * self.floor)
         self.step = f.newton_step
         z = ca.MX.sym("z", model.n_free)
         p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
@@ -214,7 +214,8 @@ class PreparedIpopt:
         if not np.all(np.isfinite(x)):
             return StepResult(x, Status.DIVERGED, iters, f"IPOPT: {ret}", history)
         success = bool(stats.get("success", False))
-        near = success or self._norm(m.functions.residual(x, lam, m.mat)) <= 1e3 * self.tol
+        # polish only next to a solution: Newton from further away may end on another (unstable) equilibrium
+        near = success or self._norm(m.functions.residual(x, lam, m.mat)) <= 1e3 * max(self.tol, self.floor)
         if near:
             xp, norm, first = self.polish(x, lam)
             if norm >= 0 or -norm <= self.tol or success:
