@@ -1,0 +1,110 @@
+"""IPOPT against Newton on the slender static cantilever (``cable``, tip force 10 N), before and after the
+round-off-floor tolerance, in one run (ratios are what to compare across machines).
+
+    python benchmarks/bench_ipopt.py [--sizes 100 1000 10000] [--repeats 3] [--before-max 1000] [--out DIR]
+
+Per mesh: ``newton_s`` one Newton solve from the reference (median), ``ipopt_s`` one IPOPT solve with the
+default options (tolerance max(1e-10, eps max_i sum_j |K_ij|), result polished by Newton), and
+``ipopt_before_s`` IPOPT as it was (fixed tol = 1e-10, no acceptance on the residual, no polish; meshes up to
+``--before-max`` only, the 10^4 mesh ran for minutes).  Build times (model graphs, nlpsol) are apart.
+Also: the status and iterations of each, and the tip difference to Newton.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import ancf_casadi as ac  # noqa: E402
+
+
+def _model(n: int) -> ac.Model:
+    beam = ac.Beam("cable", 1.0, 0.01, 0.01, n)
+    return ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)], [ac.PointForce(1.0, (0.0, -10.0))])
+
+
+def _timed(prepared, model, repeats: int):
+    times, res = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = prepared.solve(model.x_ref, 1.0)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), res
+
+
+def run(sizes=(100, 1000, 10000), repeats: int = 3, before_max: int = 1000) -> list[dict]:
+    rows = []
+    for n in sizes:
+        model = _model(n)
+        t0 = time.perf_counter()
+        model.functions  # noqa: B018
+        model_s = time.perf_counter() - t0
+        reps = repeats if n <= 1000 else 1
+        newton = ac.Newton().prepare(model)
+        newton_s, rn = _timed(newton, model, reps)
+        t0 = time.perf_counter()
+        ipopt = ac.Ipopt().prepare(model)
+        nlpsol_s = time.perf_counter() - t0
+        ipopt_s, ri = _timed(ipopt, model, reps)
+        row = {
+            "n_elements": n,
+            "model_build_s": model_s,
+            "nlpsol_build_s": nlpsol_s,
+            "newton_s": newton_s,
+            "newton_iterations": rn.iterations,
+            "ipopt_s": ipopt_s,
+            "ipopt_status": ri.status.value,
+            "ipopt_iterations": ri.iterations,
+            "ipopt_detail": ri.detail,
+            "ipopt_tol": ipopt.tol,
+            "ipopt_tip_vs_newton": float(np.max(np.abs(ri.x - rn.x))),
+            "ratio_ipopt_newton": ipopt_s / newton_s,
+        }
+        if n <= before_max:
+            # as before: tol = 1e-10 whatever the mesh, IPOPT's own verdict (the bare nlpsol call)
+            before = ac.Ipopt(roundoff=1e-300).prepare(model)
+            t0 = time.perf_counter()
+            before.solver(x0=np.zeros(model.n_free), p=[1.0, *model.mat])
+            before_s = time.perf_counter() - t0
+            stats = before.solver.stats()
+            row.update(
+                {
+                    "ipopt_before_s": before_s,
+                    "ipopt_before_status": stats["return_status"],
+                    "ipopt_before_iterations": int(stats["iter_count"]),
+                    "ratio_before_newton": before_s / newton_s,
+                    "speedup_after_before": before_s / ipopt_s,
+                }
+            )
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--before-max", type=int, default=1000)
+    p.add_argument("--out", type=Path, default=Path("ancf-out/benchmarks"))
+    a = p.parse_args(argv)
+    rows = run(tuple(a.sizes), a.repeats, a.before_max)
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "bench_ipopt.json").write_text(json.dumps(rows, indent=2))
+    print(f"{'n':>6} {'newton s':>9} {'ipopt s':>9} {'ratio':>6} {'before s':>9} {'before ratio':>12}")
+    for r in rows:
+        before = f"{r['ipopt_before_s']:9.3f} {r['ratio_before_newton']:12.1f}" if "ipopt_before_s" in r else ""
+        print(f"{r['n_elements']:6d} {r['newton_s']:9.3f} {r['ipopt_s']:9.3f} {r['ratio_ipopt_newton']:6.2f} {before}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
