@@ -309,3 +309,17 @@ def test_sparse_inertia_agrees_with_the_dense_eigensolve(monkeypatch):
     assert dense[0][1] == sparse[0][1] == 0
     assert sparse[0][0] == pytest.approx(dense[0][0], rel=1e-6)  # inverse iteration on the LDL^T factors
     assert dense[1][1] == sparse[1][1] == 1
+
+
+def test_single_threaded_blas_restores_the_thread_count():
+    from ancf_casadi import blas
+
+    setter, getter = blas._openblas()
+    if getter is None:
+        pytest.skip("no OpenBLAS found in this process")
+    before = getter()
+    A = np.diag(np.arange(1.0, 81.0))
+    with blas.single_threaded():
+        assert getter() == 1
+        assert np.linalg.eigvalsh(A)[0] == pytest.approx(1.0)
+    assert getter() == before

@@ -24,6 +24,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from ..blas import single_threaded
 from ..constraints import Clamp
 from ..fields import PointField
 from ..materials import voigt_strain
@@ -105,7 +106,8 @@ def stability(model, x, lam: float) -> tuple[float | None, int]:
     kmax = float(np.max(np.abs(np.asarray(Ks.nonzeros())), initial=0.0)) if Ks.nnz() else 0.0
     tol = 1e3 * np.finfo(float).eps * max(kmax, 1.0)
     if n <= DENSE_LIMIT:
-        ev = float(np.linalg.eigvalsh(np.array(ca.densify(Ks)))[0])
+        with single_threaded():
+            ev = float(np.linalg.eigvalsh(np.array(ca.densify(Ks)))[0])
         return ev, int(ev < -tol)
     ls = ca.Linsol("stability", "ldl", Ks.sparsity())
     ls.sfact(Ks)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..blas import single_threaded
 from ..progress import Progress
 from ..solution import Status
 from .statics import Ipopt, Newton, _scaling
@@ -167,7 +168,8 @@ class _Tools:
 
     def min_eig(self, z, lam) -> float:
         K = np.array(ca.densify(self.scaled_tangent_matrix(z, lam, self.model.mat)))
-        return float(np.linalg.eigvalsh(0.5 * (K + K.T))[0])
+        with single_threaded():  # small and dense: BLAS threads cost more than the work
+            return float(np.linalg.eigvalsh(0.5 * (K + K.T))[0])
 
 
 def _unit_tangent(tools: _Tools, z, lam, w: float, orient: np.ndarray | None) -> tuple[np.ndarray, float]:
