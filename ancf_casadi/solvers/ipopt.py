@@ -84,7 +84,7 @@ class Ipopt:
     print_level: int = 0
     record_history: bool = False
     roundoff: float = 1.0
-    polish: int = 4
+    polish: int = 8
     xtol: float = 1e-10
     max_time: float = 300.0
 

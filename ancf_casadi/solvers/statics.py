@@ -228,7 +228,7 @@ def solve_static(
             continue
         successes = 0
         halvings += 1
-        inc /= 2
+        inc = (target - lam_c) / 2  # half the step that failed (the last one may have been shortened)
         if halvings > max_halvings or abs(inc) < min_inc:
             why = f"{max_halvings} halvings in a row" if halvings > max_halvings else "the minimum increment"
             status = Status.STEP_TOO_SMALL
