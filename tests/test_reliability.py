@@ -235,20 +235,26 @@ def _circle_tip(k: float) -> np.ndarray:
     return np.array([R * math.sin(1 / R), R * (1 - math.cos(1 / R))])
 
 
-ROLLUP_TOL = 5e-3  # tip distance / L from the exact circle with 20 elements (studies/rollup.py: < 3e-3)
+# tip distance / L from the exact circle with 20 elements: the cables converge (< 3e-3, studies/rollup.py);
+# the continuum elements lock at this mesh (omsh 7e-2 at k = 0.25, ne 2.4e-2 at k = 0.5): for them the circle
+# only checks the branch, and IPOPT is checked against Newton on the same mesh.
+ROLLUP_TOL = {"cable": 5e-3, "cable5": 5e-3}
 
 
 def _check_rollup(element: str, ks, bound_s: float) -> None:
     model = rollup(element)
     prepared = ac.Ipopt().prepare(model)
-    x, lam = model.x_ref, 0.0
+    newton = ac.Newton().prepare(model)
+    x, xn, lam = model.x_ref, model.x_ref, 0.0
     for k in ks:
         t0 = time.perf_counter()
         sol = ac.solve_static(model, lam=k, x0=x, lam0=lam, prepared=prepared)
         assert time.perf_counter() - t0 < bound_s
-        x, lam = sol.x, sol.lam
+        ref = ac.solve_static(model, lam=k, x0=xn, lam0=lam, prepared=newton)
+        x, xn, lam = sol.x, ref.x, sol.lam
         tip = np.asarray(sol.tip()["position"])
-        assert np.hypot(*(tip - _circle_tip(k))) < ROLLUP_TOL, (element, k)
+        assert np.hypot(*(tip - _circle_tip(k))) < ROLLUP_TOL.get(element, 0.1), (element, k)
+        np.testing.assert_allclose(tip, ref.tip()["position"], atol=1e-7)
 
 
 def test_rollup_full_circle_with_the_default_solver_cable():
