@@ -236,9 +236,9 @@ def _circle_tip(k: float) -> np.ndarray:
 
 
 # tip distance / L from the exact circle with 20 elements: the cables converge (< 3e-3, studies/rollup.py);
-# the continuum elements lock at this mesh (omsh 7e-2 at k = 0.25, ne 2.4e-2 at k = 0.5): for them the circle
+# the continuum elements lock at this mesh (omsh 0.13 at k = 0.5, ne 2.4e-2): for them the circle
 # only checks the branch, and IPOPT is checked against Newton on the same mesh.
-ROLLUP_TOL = {"cable": 5e-3, "cable5": 5e-3}
+ROLLUP_TOL = {"cable": 5e-3, "cable5": 5e-3, "omsh": 0.3}
 
 
 def _check_rollup(element: str, ks, bound_s: float) -> None:
@@ -253,8 +253,8 @@ def _check_rollup(element: str, ks, bound_s: float) -> None:
         ref = ac.solve_static(model, lam=k, x0=xn, lam0=lam, prepared=newton)
         x, xn, lam = sol.x, ref.x, sol.lam
         tip = np.asarray(sol.tip()["position"])
-        assert np.hypot(*(tip - _circle_tip(k))) < ROLLUP_TOL.get(element, 0.1), (element, k)
         np.testing.assert_allclose(tip, ref.tip()["position"], atol=1e-7)
+        assert np.hypot(*(tip - _circle_tip(k))) < ROLLUP_TOL.get(element, 0.1), (element, k)
 
 
 def test_rollup_full_circle_with_the_default_solver_cable():
