@@ -8,6 +8,16 @@ default options (tolerance max(1e-10, eps max_i sum_j |K_ij|), result polished b
 ``ipopt_before_s`` IPOPT as it was (fixed tol = 1e-10, no acceptance on the residual, no polish; meshes up to
 ``--before-max`` only, the 10^4 mesh ran for minutes).  Build times (model graphs, nlpsol) are apart.
 Also: the status and iterations of each, and the tip difference to Newton.
+
+Measured in one run (shared, busy 2-core machine; seconds per solve, ratios to Newton in the same run):
+
+    n       Newton   IPOPT now (ratio, iterations)    IPOPT before (ratio, status)
+    100     0.032    0.099 (3.1, 7)                   0.135 (4.3, Solve_Succeeded in 10)
+    1000    0.229    0.599 (2.6, 6)                   33.0  (144, Maximum_Iterations_Exceeded at 200)
+    10^4    5.96     14.6  (2.4, 7)                   not run (minutes)
+
+IPOPT's tip agrees with Newton's to 2e-12 m at every size (tolerance given to IPOPT: 1.3e-8, 1.1e-5,
+1.1e-2; then the Newton polish).
 """
 
 from __future__ import annotations
