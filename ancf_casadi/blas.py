@@ -15,13 +15,14 @@ import contextlib
 import ctypes
 from collections.abc import Iterator
 from functools import cache
+from typing import Any
 
 _SETTERS = ("scipy_openblas_set_num_threads64_", "openblas_set_num_threads64_", "openblas_set_num_threads")
 _GETTERS = ("scipy_openblas_get_num_threads64_", "openblas_get_num_threads64_", "openblas_get_num_threads")
 
 
 @cache
-def _openblas() -> tuple[ctypes._CFuncPtr | None, ctypes._CFuncPtr | None]:
+def _openblas() -> tuple[Any, Any]:
     import numpy  # noqa: F401  (loads the library)
 
     try:

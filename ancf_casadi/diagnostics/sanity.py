@@ -107,8 +107,8 @@ def stability(model, x, lam: float) -> tuple[float | None, int]:
     tol = 1e3 * np.finfo(float).eps * max(kmax, 1.0)
     if n <= DENSE_LIMIT:
         with single_threaded():
-            ev = float(np.linalg.eigvalsh(np.array(ca.densify(Ks)))[0])
-        return ev, int(ev < -tol)
+            lowest = float(np.linalg.eigvalsh(np.array(ca.densify(Ks)))[0])
+        return lowest, int(lowest < -tol)
     ls = ca.Linsol("stability", "ldl", Ks.sparsity())
     ls.sfact(Ks)
     ls.nfact(Ks)
@@ -116,7 +116,7 @@ def stability(model, x, lam: float) -> tuple[float | None, int]:
     if neg:
         return None, neg
     v = np.ones(n) / math.sqrt(n)
-    ev = None
+    ev: float | None = None
     for _ in range(30):
         w = np.asarray(ls.solve(Ks, ca.DM(v))).ravel()
         nw = float(np.linalg.norm(w))
