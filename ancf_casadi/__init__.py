@@ -36,7 +36,7 @@ from .solvers.dynamics import (
     highest_frequency,
     simulate,
 )
-from .solvers.statics import Ipopt, Newton, solve_static
+from .solvers.statics import Ipopt, Newton, Stepping, solve_static
 
 __version__ = "0.1.0"
 
@@ -83,6 +83,7 @@ __all__ = [
     "StaticSolution",
     "Status",
     "Support",
+    "Stepping",
     "Symmetry",
     "Trajectory",
     "analytic",
