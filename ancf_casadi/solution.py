@@ -12,6 +12,7 @@ class Status(enum.Enum):
     CONVERGED = "converged"
     MAX_ITERATIONS = "max_iterations"
     DIVERGED = "diverged"
+    NEWTON_FAILED = "newton_failed"
     STEP_TOO_SMALL = "step_too_small"
     SOLVER_ERROR = "solver_error"
 
@@ -21,6 +22,7 @@ class Status(enum.Enum):
             Status.CONVERGED: "converged to the requested tolerance",
             Status.MAX_ITERATIONS: "stopped at the iteration limit before reaching the tolerance",
             Status.DIVERGED: "diverged (non-finite or growing residual)",
+            Status.NEWTON_FAILED: "the Newton iteration of a time step did not converge",
             Status.STEP_TOO_SMALL: "the load step was halved to its minimum without a converged solve",
             Status.SOLVER_ERROR: "the solver reported an error",
         }[self]

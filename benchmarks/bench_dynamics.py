@@ -21,7 +21,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ancf_casadi.solvers.dynamics import GeneralizedAlpha, _System, simulate  # noqa: E402
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate  # noqa: E402
 from studies import pendulum  # noqa: E402
 
 
@@ -30,9 +30,10 @@ def run() -> list[dict]:
     for element in ("omsh", "ne", "cable"):
         model = pendulum.build(element, 10)
         t0 = time.perf_counter()
-        system = _System(model, None)
+        integ = GeneralizedAlpha(0.8)
+        system = System(model, integ)
         build_s = time.perf_counter() - t0
-        tr = simulate(model, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3, system=system)
+        tr = simulate(model, integ, t_end=1.0, dt=1e-3, system=system)
         n = model.n_free
         args = (
             np.zeros(n),
@@ -40,15 +41,17 @@ def run() -> list[dict]:
             np.zeros(n),
             np.zeros(n),
             1e-3,
-            GeneralizedAlpha(0.8).coefficients(),
+            integ.coefficients(),
             [],
             [],
             [],
             model.mat,
+            0.0,
+            [],
         )
         t0 = time.perf_counter()
         for _ in range(tr.newton_iterations):
-            system.alpha_step(np.zeros(n), *args)
+            system.stepper.function(np.zeros(n), *args)
         call_s = time.perf_counter() - t0
         rows.append(
             {

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ancf_casadi.progress import Progress
+from ancf_casadi.solution import Status
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
@@ -26,7 +27,7 @@ from ancf_casadi.solvers.dynamics import (
     GeneralizedAlpha,
     Newmark,
     RadauIIA,
-    _System,
+    System,
     highest_frequency,
     simulate,
 )
@@ -58,7 +59,7 @@ def _trial(model, system, integ, t_end, dt, ref_tip):
     tip = tr.point_history()[-1]
     err = float(np.linalg.norm(tip - ref_tip)) if tr.ok else float("nan")
     if not tr.ok:
-        reason = "newton" if "Newton" in tr.detail else "blow-up"
+        reason = "newton" if tr.status is Status.NEWTON_FAILED else "blow-up"
     elif not np.isfinite(drift) or drift > 0.5:
         reason = "unbounded energy"
     else:
@@ -76,11 +77,11 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     for pname, (build, t_end) in problems.items():
         for element in elements:
             model = build(element)
-            system = _System(model, None)  # the step Functions, built once for every trial below
             w = highest_frequency(model)
             omegas[f"{pname}/{element}"] = w
             ref = simulate(model, GeneralizedAlpha(0.8), t_end=t_end, dt=2.5e-4).point_history()[-1]
             for label, integ in integrators:
+                system = System(model, integ)  # its step Functions, built once for every trial step below
                 h0 = 0.02 if not isinstance(integ, RK4) else 4.0 / w
                 found = None
                 for k in range(10):

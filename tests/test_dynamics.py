@@ -19,7 +19,7 @@ from ancf_casadi.solvers.dynamics import (
     GeneralizedAlpha,
     Newmark,
     RadauIIA,
-    _System,
+    System,
     highest_frequency,
     simulate,
 )
@@ -86,23 +86,22 @@ def test_dissipation_of_the_highest_mode_follows_rho_inf():
 
 def test_step_jacobian_matches_finite_differences(rng):
     m = pendulum.build("ne", 2)
-    sys_ = _System(m, None)
+    integ = GeneralizedAlpha(0.8)
+    sys_ = System(m, integ)
     n = m.n_free
     x0 = 1e-3 * rng.normal(size=n)
     v0, a0 = rng.normal(size=n), rng.normal(size=n)
-    f0 = np.asarray(sys_.force(x0, [], m.mat)).ravel()
+    z = np.zeros(m.fixed.size)  # the pin's coordinates do not move
+    f0 = sys_.force(x0, z, 0.0)
     x1 = x0 + 1e-3 * v0
-    args = (x0, v0, a0, f0, 1e-3, GeneralizedAlpha(0.8).coefficients(), [], [], [], m.mat)
-    res, dx, *_ = sys_.alpha_step(x1, *args)
+    args = (x0, v0, a0, f0, 1e-3, integ.coefficients(), z, z, z, m.mat, 1e-3, [])
+    step = sys_.stepper.function
+    res, dx = step(x1, *args)
     res, dx = np.asarray(res).ravel(), np.asarray(dx).ravel()
     d = 1e-8
     J = np.column_stack(
         [
-            (
-                np.asarray(sys_.alpha_step(x1 + d * e, *args)[0]).ravel()
-                - np.asarray(sys_.alpha_step(x1 - d * e, *args)[0]).ravel()
-            )
-            / (2 * d)
+            (np.asarray(step(x1 + d * e, *args)[0]).ravel() - np.asarray(step(x1 - d * e, *args)[0]).ravel()) / (2 * d)
             for e in np.eye(n)
         ]
     )

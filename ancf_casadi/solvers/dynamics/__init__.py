@@ -1,0 +1,56 @@
+"""Implicit dynamics on the model's residual: M a + C v + R(x, t) = 0 over the free coordinates.
+
+``R`` is the static residual (internal minus external forces, the loads at lam = 1) and ``M`` the constant
+consistent mass matrix.  Supports that move (a rotating clamp) enter through their prescribed displacement
+as an input of the residual and their acceleration through the mass coupling ``M_fp a_p``.
+
+Each integrator is one frozen option class in its own module that builds its stepper (its step Function,
+its Newton loop, its state update) for a :class:`System`; :data:`INTEGRATORS` maps names to classes and
+:func:`integrator_from_options` builds one from plain options:
+
+* the alpha family (``alpha``) — ``GeneralizedAlpha(rho_inf)``, ``HHT(alpha)``, ``Newmark(beta, gamma)``;
+* ``BDF2`` (``bdf2``) — variable-step second-order backward differences;
+* ``RadauIIA`` (``radau``) — three-stage Radau IIA, order 5;
+* ``RK4`` (``rk4``) — explicit, for contrast in stability studies.
+
+:func:`simulate` runs the time loop with optional ``Adaptive`` step control (the alpha family and BDF2;
+the others refuse it) and ``Rayleigh`` damping; :func:`highest_frequency` is the modal limit of explicit
+steps.
+"""
+
+from .alpha import HHT, GeneralizedAlpha, Newmark
+from .base import Integrator, NumericFunction, State, Step, Stepper
+from .bdf2 import BDF2
+from .modal import highest_frequency
+from .moments import MomentTracker
+from .options import Adaptive, Rayleigh
+from .radau import RadauIIA
+from .registry import INTEGRATORS, integrator_from_options, integrator_options
+from .rk4 import RK4
+from .simulate import simulate
+from .system import System
+from .trajectory import Trajectory
+
+__all__ = [
+    "Adaptive",
+    "BDF2",
+    "GeneralizedAlpha",
+    "HHT",
+    "INTEGRATORS",
+    "Integrator",
+    "MomentTracker",
+    "Newmark",
+    "NumericFunction",
+    "RK4",
+    "RadauIIA",
+    "Rayleigh",
+    "State",
+    "Step",
+    "Stepper",
+    "System",
+    "Trajectory",
+    "highest_frequency",
+    "integrator_from_options",
+    "integrator_options",
+    "simulate",
+]

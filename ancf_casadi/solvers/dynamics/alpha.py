@@ -1,0 +1,161 @@
+"""The alpha family: generalized-alpha (Chung & Hulbert 1993), HHT (Hilber, Hughes & Taylor 1977) and
+Newmark's method.  One step Function serves the family: its coefficients (alpha_m, alpha_f, beta, gamma)
+and the step size are inputs.  The unknown is x_{n+1}, with the exact sparse Jacobian from AD; the local
+error estimate for step control is h^2 |beta - 1/6| |a_{n+1} - a_n| (Zienkiewicz & Xie 1991)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import casadi as ca
+import numpy as np
+
+from ...solution import Status
+from .base import NumericFunction, State, Step, newton
+
+if TYPE_CHECKING:
+    from .system import System
+
+
+def update(x1, x0, v0, a0, h, beta, gamma):
+    """Newmark's update (a_{n+1}, v_{n+1}) from x_{n+1}: the same code on casadi symbols and numpy arrays."""
+    a1 = (x1 - x0 - h * v0 - h**2 * (0.5 - beta) * a0) / (beta * h**2)
+    v1 = v0 + h * ((1 - gamma) * a0 + gamma * a1)
+    return a1, v1
+
+
+class AlphaStepper:
+    """The step Function of the alpha family for one system, and its Newton loop."""
+
+    def __init__(self, system: System, coefficients: tuple[float, float, float, float]):
+        self.system = system
+        self.coefficients = coefficients
+        n, npf, S = system.n, system.n_fixed, ca.MX.sym
+        x1, x0, v0, a0, f0 = S("x1", n), S("x0", n), S("v0", n), S("a0", n), S("f0", n)
+        h, cf, mat, t1, p = S("h"), S("coef", 4), S("mat", 3), S("t1"), S("p", system.n_params)
+        up1, ap1, ap0 = S("up1", npf), S("ap1", npf), S("ap0", npf)
+        am, af, beta, gamma = cf[0], cf[1], cf[2], cf[3]
+        R1 = system.residual(x1, up1, mat, t1, p)
+        K1 = system.tangent(x1, up1, mat, t1, p)
+        Mff, Mfp = ca.MX(system.M_ff), ca.MX(system.M_fp)
+        a1, v1 = update(x1, x0, v0, a0, h, beta, gamma)
+        res = Mff @ ((1 - am) * a1 + am * a0) + (1 - af) * R1 + af * f0
+        jac = ((1 - am) / (beta * h**2)) * Mff + (1 - af) * K1
+        if npf:
+            res += Mfp @ ((1 - am) * ap1 + am * ap0)
+        if system.C is not None:
+            C = ca.MX(system.C)
+            res += C @ ((1 - af) * v1 + af * v0)
+            jac += (1 - af) * gamma / (beta * h) * C
+        dx = -ca.solve(jac, res, "csparse")
+        names = ["x1", "x0", "v0", "a0", "f0", "h", "coef", "up1", "ap1", "ap0", "mat", "t1", "p"]
+        self.function = ca.Function(
+            "alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p], [res, dx], names, ["res", "dx"]
+        )
+        self._fn = NumericFunction(self.function)
+
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
+        s = self.system
+        up, _, _ = s.support(t)
+        return State(t, x, v, s.acceleration(x, v, t), s.force(x, up, t))
+
+    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step:
+        s = self.system
+        t1 = state.t + h
+        up1, _, ap1 = s.support(t1)
+        _, _, ap0 = s.support(state.t)
+        x, v, a = state.x, state.v, state.a
+        self._fn(None, x, v, a, state.f, h, self.coefficients, up1, ap1, ap0, s.mat, t1, s.p_default)
+        x1, it, status = newton(self._fn, 0, 1, x + h * v + 0.5 * h**2 * a, s.scale, tol, max_iter)
+        if status is not Status.CONVERGED:
+            return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
+        _, _, beta, gamma = self.coefficients
+        a1, v1 = update(x1, x, v, a, h, beta, gamma)
+        est = float(np.max(np.abs(h**2 * abs(beta - 1.0 / 6.0) * (a1 - a) / s.scale)))
+        return Step(State(t1, x1, v1, a1, s.force(x1, up1, t1), h), status, it, est)
+
+
+class _AlphaFamily:
+    order = 2
+    estimates_error = True
+
+    def coefficients(self) -> tuple[float, float, float, float]:
+        raise NotImplementedError
+
+    def stepper(self, system: System) -> AlphaStepper:
+        return AlphaStepper(system, self.coefficients())
+
+
+@dataclass(frozen=True)
+class GeneralizedAlpha(_AlphaFamily):
+    """Chung–Hulbert generalized-alpha; ``rho_inf`` in [0, 1] is the spectral radius at infinite frequency
+    (1: no dissipation, 0: asymptotic annihilation)."""
+
+    rho_inf: float = 0.8
+    name = "generalized_alpha"
+    options = ("rho_inf",)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.rho_inf <= 1.0:
+            raise ValueError(f"rho_inf: must lie in [0, 1], got {self.rho_inf}")
+
+    @property
+    def dissipative(self) -> bool:
+        return self.rho_inf < 1.0
+
+    def coefficients(self) -> tuple[float, float, float, float]:
+        r = self.rho_inf
+        am, af = (2 * r - 1) / (r + 1), r / (r + 1)
+        gamma = 0.5 - am + af
+        return am, af, 0.25 * (1 - am + af) ** 2, gamma
+
+
+@dataclass(frozen=True)
+class HHT(_AlphaFamily):
+    """Hilber–Hughes–Taylor alpha method, ``alpha`` in [0, 1/3] (0: trapezoidal rule)."""
+
+    alpha: float = 0.1
+    name = "hht"
+    options = ("alpha",)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.alpha <= 1.0 / 3.0:
+            raise ValueError(f"alpha: must lie in [0, 1/3], got {self.alpha}")
+
+    @property
+    def dissipative(self) -> bool:
+        return self.alpha > 0
+
+    def coefficients(self) -> tuple[float, float, float, float]:
+        a = self.alpha
+        return 0.0, a, 0.25 * (1 + a) ** 2, 0.5 + a
+
+
+@dataclass(frozen=True)
+class Newmark(_AlphaFamily):
+    """Newmark's method; the default (beta, gamma) = (1/4, 1/2) is the trapezoidal rule: second order,
+    unconditionally stable for linear problems, no numerical dissipation."""
+
+    beta: float = 0.25
+    gamma: float = 0.5
+    name = "newmark"
+    options = ("beta", "gamma")
+
+    def __post_init__(self) -> None:
+        if self.gamma < 0.5 or self.beta < 0.25 * (self.gamma + 0.5) ** 2 - 1e-12:
+            raise ValueError(
+                f"beta: (beta, gamma) = ({self.beta}, {self.gamma}) is not unconditionally stable; "
+                "need gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4"
+            )
+
+    @property
+    def order(self) -> int:  # type: ignore[override]
+        return 2 if abs(self.gamma - 0.5) < 1e-12 else 1
+
+    @property
+    def dissipative(self) -> bool:
+        return self.gamma > 0.5
+
+    def coefficients(self) -> tuple[float, float, float, float]:
+        return 0.0, 0.0, self.beta, self.gamma

@@ -1,0 +1,21 @@
+"""Modal analysis of the linearised model: the highest natural frequency (for step limits)."""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from . import calls
+
+
+def highest_frequency(model) -> float:
+    """omega_max (rad/s) of the model linearised at the reference: generalised eigenvalues of K and M."""
+    x0 = np.zeros(model.n_free)
+    K = np.array(ca.densify(calls.static_tangent(model, x0, 0.0, model.mat, 0.0, calls.default_params(model))))
+    M = np.array(ca.densify(model.mass[model.free.tolist(), model.free.tolist()]))
+    L = np.linalg.cholesky(M)
+    Li = np.linalg.inv(L)
+    w2 = np.linalg.eigvalsh(Li @ K @ Li.T)
+    return float(math.sqrt(max(w2.max(), 0.0)))

@@ -1,0 +1,154 @@
+"""The time loop: step control, storage and progress around an integrator's stepper."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ...progress import Progress
+from ...solution import Status
+from .alpha import GeneralizedAlpha
+from .base import Integrator
+from .moments import MomentTracker
+from .options import Adaptive, Rayleigh
+from .system import System
+from .trajectory import Trajectory
+
+
+def _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every) -> None:
+    for name, v in (("t_end", t_end), ("dt", dt), ("newton_tol", newton_tol)):
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: must be a positive number, got {v!r}")
+    for name, v in (("max_iter", max_iter), ("store_every", store_every)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"{name}: must be a positive integer, got {v!r}")
+    if model.material.density is None:
+        raise ValueError("density: dynamics needs the material's density")
+    if adaptive is not None:
+        if not isinstance(adaptive, Adaptive):
+            raise ValueError(f"adaptive: expected Adaptive or None, got {adaptive!r}")
+        if not integrator.estimates_error:
+            raise ValueError(
+                f"adaptive: integrator {integrator.name!r} has no local error estimate and runs at a fixed step; "
+                "use adaptive=None or an integrator of the alpha family or BDF2"
+            )
+    if system is not None:
+        if system.model is not model:
+            raise ValueError("system: built for another model")
+        if system.integrator != integrator:
+            raise ValueError(f"system: built for {system.integrator!r}, not {integrator!r}")
+        if system.damping != damping:
+            raise ValueError(f"system: built with damping {system.damping!r}, not {damping!r}")
+
+
+def simulate(
+    model,
+    integrator: Integrator | None = None,
+    t_end: float = 1.0,
+    dt: float = 1e-3,
+    x0=None,
+    v0=None,
+    damping: Rayleigh | None = None,
+    adaptive: Adaptive | None = None,
+    newton_tol: float = 1e-10,
+    max_iter: int = 25,
+    store_every: int = 1,
+    progress: bool | None = None,
+    on_store: Callable[[dict], None] | None = None,
+    system: System | None = None,
+) -> Trajectory:
+    """Integrate ``model`` from ``(x0, v0)`` (default: reference, at rest) over [0, t_end] with step ``dt``.
+
+    Returns a :class:`Trajectory`; a run whose Newton iteration fails (``NEWTON_FAILED``), or whose state
+    stops being finite (``DIVERGED``), keeps what it computed and says where it stopped.  With ``adaptive``
+    the step follows the integrator's error estimate and a failed Newton solve halves it.  ``on_store(row)``
+    is called with each stored state (for incremental output); ``system`` reuses a :class:`System` built
+    for this model, integrator and damping.
+    """
+    integrator = integrator or GeneralizedAlpha()
+    _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every)
+    t_build = time.perf_counter()
+    sys_ = system or System(model, integrator, damping)
+    build_s = time.perf_counter() - t_build
+    t_wall = time.perf_counter()
+    stepper = sys_.stepper
+    tracker = MomentTracker(model)  # fresh for every run: the turn count is state of this run
+    n = model.n_free
+    x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
+    v = np.zeros(n) if v0 is None else np.asarray(v0, dtype=float).copy()
+    for name, arr in (("x0", x), ("v0", v)):
+        if arr.shape != (n,):
+            raise ValueError(f"{name}: expected {n} values (the free coordinates), got shape {arr.shape}")
+    state = stepper.initial(0.0, x, v)
+    ts, xs, vs, ens = [], [], [], []
+    bar = Progress(100, integrator.name, progress)
+    shown = 0
+
+    def store(st):
+        ts.append(st.t)
+        xs.append(st.x.copy())
+        vs.append(st.v.copy())
+        ens.append(sys_.energies(st.t, st.x, st.v, tracker))
+        if on_store is not None:
+            k, s, p = ens[-1]
+            on_store({"t": st.t, "x": st.x, "kinetic": k, "strain": s, "potential": p, "total": k + s + p})
+
+    store(state)
+    status, detail, steps, iters_total, rejected = Status.CONVERGED, "", 0, 0, 0
+    h = float(dt)
+    while state.t < t_end - 1e-12 * t_end:
+        h = min(h, t_end - state.t)
+        step = stepper.step(state, h, newton_tol, max_iter)
+        iters_total += step.iterations
+        h_next = h
+        if step.state is None:
+            if step.status is Status.NEWTON_FAILED and adaptive is not None and h > adaptive.dt_min:
+                h /= 2
+                rejected += 1
+                continue
+            status, detail = step.status, step.detail
+            break
+        if adaptive is not None:
+            # both error estimates are O(h^3): the step factor is (tol / est)^(1/3)
+            est = step.error
+            factor = 0.9 * (adaptive.tol / max(est, 1e-300)) ** (1.0 / 3.0)
+            if est > adaptive.tol and h > adaptive.dt_min:
+                h = max(adaptive.dt_min, h * max(0.3, factor))
+                rejected += 1
+                continue
+            h_next = min(adaptive.dt_max, h * min(2.0, max(0.3, factor)))
+        new = step.state
+        if not (np.all(np.isfinite(new.x)) and np.all(np.isfinite(new.v))):
+            status, detail = Status.DIVERGED, f"non-finite state at t = {new.t:g}"
+            break
+        state = new
+        steps += 1
+        if steps % store_every == 0 or state.t >= t_end - 1e-12 * t_end:
+            store(state)
+            if not math.isfinite(ens[-1][0]):
+                status, detail = Status.DIVERGED, f"non-finite energy at t = {state.t:g}"
+                break
+        while shown < int(100 * state.t / t_end):
+            bar.advance(f"t = {state.t:.4g}")
+            shown += 1
+        h = h_next
+    e = np.array(ens)
+    energies = {"kinetic": e[:, 0], "strain": e[:, 1], "potential": e[:, 2], "total": e.sum(axis=1)}
+    return Trajectory(
+        model,
+        np.array(ts),
+        np.array(xs),
+        np.array(vs),
+        energies,
+        status,
+        detail,
+        integrator.name,
+        steps,
+        iters_total,
+        time.perf_counter() - t_wall,
+        build_s,
+        rejected,
+    )

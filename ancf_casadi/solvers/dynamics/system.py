@@ -1,0 +1,114 @@
+"""A model prepared for one integrator: mass blocks, damping, supports and the stepper's Functions."""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import casadi as ca
+import numpy as np
+
+from . import calls
+from .base import NumericFunction
+from .moments import MomentTracker
+from .options import Rayleigh
+
+if TYPE_CHECKING:
+    from .base import Integrator
+
+
+class System:
+    """``model`` with the step Functions of ``integrator`` (only those), built once.
+
+    The equations over the free coordinates are ``M_ff a + M_fp a_p + C v + R(x, up, t, p) = 0``, with the
+    supports' prescribed displacement ``up`` and acceleration ``a_p``.  A system holds no state of a run, so
+    one system serves any number of runs of its integrator (``simulate(..., system=...)``).  Symbolic
+    evaluation of the model (for the steppers' graphs) and numeric evaluation go through the methods below,
+    which call the model's Functions in one place (:mod:`.calls`).
+    """
+
+    def __init__(self, model, integrator: Integrator, damping: Rayleigh | None = None):
+        if model.material.density is None:
+            raise ValueError("density: dynamics needs the material's density")
+        if damping is not None and not isinstance(damping, Rayleigh):
+            raise ValueError(f"damping: expected Rayleigh or None, got {damping!r}")
+        t0 = time.perf_counter()
+        self.model = model
+        self.integrator = integrator
+        self.damping = damping
+        self.n = model.n_free
+        self.n_fixed = int(model.fixed.size)
+        self.n_params = calls.n_params(model)
+        self.p_default = calls.default_params(model)
+        self.mat = np.asarray(model.mat, dtype=float)
+        self.scale = model.x_scale
+        M = model.mass
+        free, fixed = model.free.tolist(), model.fixed.tolist()
+        self.M_full = M
+        self.M_ff = M[free, free]
+        self.M_fp = M[free, fixed] if fixed else ca.DM(len(free), 0)
+        self._M_fp_np = np.array(ca.densify(self.M_fp))
+        if damping is not None and damping.active:
+            K0 = calls.static_tangent(model, ca.DM.zeros(self.n), 1.0, model.mat, 0.0, self.p_default)
+            self.C: ca.DM | None = damping.mass * self.M_ff + damping.stiffness * K0
+            self._C_np = np.array(ca.densify(self.C))
+        else:
+            self.C, self._C_np = None, None
+        self._chol = np.linalg.cholesky(np.array(ca.densify(self.M_ff)))
+        self._static_support = None if model.moving_supports else model.prescribed_motion(0.0)
+        x, up = ca.MX.sym("x", self.n), ca.MX.sym("up", self.n_fixed)
+        mat, t, p = ca.MX.sym("mat", 3), ca.MX.sym("t"), ca.MX.sym("p", self.n_params)
+        names = ["x", "up", "mat", "t", "p"]
+        self._force = NumericFunction(
+            ca.Function("force", [x, up, mat, t, p], [self.residual(x, up, mat, t, p)], names, ["R"])
+        )
+        U, W = calls.energy(model, x, up, mat, t, p)
+        self._energy = NumericFunction(ca.Function("energy", [x, up, mat, t, p], [U, W], names, ["U", "W"]))
+        self.stepper = integrator.stepper(self)
+        self.build_s = time.perf_counter() - t0
+
+    # ---- the model, symbolically (graphs of the steppers) ----------------------------------------
+    def residual(self, x, up, mat, t, p):
+        return calls.residual(self.model, x, up, mat, t, p)
+
+    def tangent(self, x, up, mat, t, p):
+        return calls.tangent(self.model, x, up, mat, t, p)
+
+    # ---- numerically ------------------------------------------------------------------------------
+    def support(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(displacement, velocity, acceleration) of the supported coordinates at ``t``."""
+        if self._static_support is not None:
+            return self._static_support
+        return self.model.prescribed_motion(t)
+
+    def force(self, x, up, t: float, p=None) -> np.ndarray:
+        """R(x, up, t, p) as a new array."""
+        return self._force(x, up, self.mat, t, self.p_default if p is None else p)[0].copy()
+
+    def damping_force(self, v) -> np.ndarray:
+        if self._C_np is None:
+            return np.zeros_like(v)
+        return self._C_np @ v
+
+    def acceleration(self, x, v, t: float, p=None) -> np.ndarray:
+        """Solve M_ff a = -(R + C v + M_fp a_p): the initial acceleration, and RK4's right-hand side."""
+        up, _, ap = self.support(t)
+        rhs = -(self.force(x, up, t, p) + self.damping_force(v))
+        if ap.size:
+            rhs -= self._M_fp_np @ ap
+        y = np.linalg.solve(self._chol, rhs)
+        return np.linalg.solve(self._chol.T, y)
+
+    def energies(self, t: float, x, v, tracker: MomentTracker, p=None) -> tuple[float, float, float]:
+        """(kinetic, strain, potential) at a stored state; ``tracker`` is the run's moment bookkeeping."""
+        m = self.model
+        up, vp, _ = self.support(t)
+        vfull = np.zeros(m.dofs.n_dofs)
+        vfull[m.free] = v
+        vfull[m.fixed] = vp
+        kinetic = 0.5 * float(ca.bilin(self.M_full, ca.DM(vfull), ca.DM(vfull)))
+        U, W = self._energy(x, up, self.mat, t, self.p_default if p is None else p)
+        q = m.q_ref.copy()
+        q[m.fixed] += up
+        q[m.free] += x
+        return kinetic, float(U[0]), -(float(W[0]) + tracker.work_correction(q))
