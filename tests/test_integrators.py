@@ -213,3 +213,14 @@ def test_simulate_checks_its_input(small_pendulum, kwargs, key):
 def test_adaptive_checks_its_options(kwargs, key):
     with pytest.raises(ValueError, match=rf"^{key}:"):
         Adaptive(**kwargs)
+
+
+@pytest.mark.parametrize("integ", [GeneralizedAlpha(0.8), BDF2(), RadauIIA()], ids=lambda i: i.name)
+def test_modified_newton_agrees_with_full_newton(integ, small_pendulum):
+    """The kept Jacobian changes the iterates, not the solution: both stop at |dx / scale| < 1e-10, so
+    the tips agree to 1e-9 m (measured: at most 6e-11 m over the 100 steps)."""
+    full = simulate(small_pendulum, integ, t_end=0.1, dt=1e-3)
+    mod = simulate(small_pendulum, integ, t_end=0.1, dt=1e-3, modified_newton=True)
+    assert full.ok and mod.ok and full.jacobians == 0
+    assert 0 < mod.jacobians < mod.steps  # Jacobians kept across steps
+    np.testing.assert_allclose(mod.point_history(), full.point_history(), rtol=0, atol=1e-9)

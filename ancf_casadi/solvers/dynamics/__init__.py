@@ -19,7 +19,7 @@ steps.
 """
 
 from .alpha import HHT, GeneralizedAlpha, Newmark
-from .base import Integrator, NumericFunction, State, Step, Stepper
+from .base import Integrator, Newton, NewtonFunctions, NumericFunction, State, Step, Stepper
 from .bdf2 import BDF2
 from .modal import highest_frequency
 from .moments import MomentTracker
@@ -40,6 +40,8 @@ __all__ = [
     "Integrator",
     "MomentTracker",
     "Newmark",
+    "Newton",
+    "NewtonFunctions",
     "NumericFunction",
     "RK4",
     "RadauIIA",

@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 
 from ...solution import Status
-from .base import NumericFunction, State, Step, newton
+from .base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
     from .system import System
@@ -48,26 +48,24 @@ class AlphaStepper:
             C = ca.MX(system.C)
             res += C @ ((1 - af) * v1 + af * v0)
             jac += (1 - af) * gamma / (beta * h) * C
-        dx = -ca.solve(jac, res, "csparse")
         names = ["x1", "x0", "v0", "a0", "f0", "h", "coef", "up1", "ap1", "ap0", "mat", "t1", "p"]
-        self.function = ca.Function(
-            "alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p], [res, dx], names, ["res", "dx"]
-        )
-        self._fn = NumericFunction(self.function)
+        inputs = [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p]
+        self.functions = NewtonFunctions("alpha_step", inputs, names, res, jac)
+        self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
         s = self.system
         up, _, _ = s.support(t)
         return State(t, x, v, s.acceleration(x, v, t), s.force(x, up, t))
 
-    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step:
+    def step(self, state: State, h: float, newton: Newton) -> Step:
         s = self.system
         t1 = state.t + h
         up1, _, ap1 = s.support(t1)
         _, _, ap0 = s.support(state.t)
         x, v, a = state.x, state.v, state.a
-        self._fn(None, x, v, a, state.f, h, self.coefficients, up1, ap1, ap0, s.mat, t1, s.p_default)
-        x1, it, status = newton(self._fn, 0, 1, x + h * v + 0.5 * h**2 * a, s.scale, tol, max_iter)
+        self.functions.set_all(None, x, v, a, state.f, h, self.coefficients, up1, ap1, ap0, s.mat, t1, s.p_default)
+        x1, it, status = newton.solve(self.functions, x + h * v + 0.5 * h**2 * a, s.scale, (h,))
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         _, _, beta, gamma = self.coefficients

@@ -3,6 +3,7 @@ and the buffered evaluation of a casadi Function on numpy arrays."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
@@ -47,7 +48,7 @@ class Stepper(Protocol):
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State: ...
 
-    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step: ...
+    def step(self, state: State, h: float, newton: Newton) -> Step: ...
 
 
 class Integrator(Protocol):
@@ -64,16 +65,17 @@ class Integrator(Protocol):
 
 class NumericFunction:
     """Evaluates a casadi Function on preallocated numpy buffers: ``set`` the inputs, call, read the
-    outputs (overwritten by the next call; copy what you keep).  No DM conversion per call."""
+    outputs (overwritten by the next call; copy what you keep).  No DM conversion per call.  Functions
+    with the same inputs can share their input buffers (``args``)."""
 
-    def __init__(self, f: ca.Function):
+    def __init__(self, f: ca.Function, args: list[np.ndarray] | None = None):
         self.function = f
         self._buf, self._eval = f.buffer()
-        self.args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        self.args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())] if args is None else args
         self.res = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
         for i, a in enumerate(self.args):
-            if f.nnz_in(i) != f.numel_in(i):
-                raise ValueError(f"{f.name()}: input {i} is not dense")
+            if f.nnz_in(i) != f.numel_in(i) or a.size != f.nnz_in(i):
+                raise ValueError(f"{f.name()}: input {i} is not a dense vector of {a.size} values")
             self._buf.set_arg(i, memoryview(a))
         for i, r in enumerate(self.res):
             if f.nnz_out(i) != f.numel_out(i):
@@ -83,24 +85,102 @@ class NumericFunction:
     def set(self, i: int, value) -> None:
         self.args[i][...] = value
 
-    def __call__(self, *args) -> list[np.ndarray]:
+    def set_all(self, *args) -> None:
+        """Set the inputs in order; ``None`` leaves one as it is."""
         for i, value in enumerate(args):
             if value is not None:
                 self.args[i][...] = value
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        self.set_all(*args)
         self._eval()
         return self.res
 
 
-def newton(fn: NumericFunction, unknown: int, increment: int, z0: np.ndarray, scale, tol: float, max_iter: int):
-    """Newton on input ``unknown`` of ``fn``, whose output ``increment`` is the Newton increment; the other
-    inputs are set by the caller.  Stops when max |dz / scale| < tol.  Returns (z, iterations, status)."""
-    z = np.array(z0, dtype=float)
-    for it in range(1, max_iter + 1):
-        fn.set(unknown, z)
-        dz = fn()[increment]
-        if not np.all(np.isfinite(dz)):
-            return z, it, Status.NEWTON_FAILED
-        z += dz
-        if float(np.max(np.abs(dz / scale), initial=0.0)) < tol:
-            return z, it, Status.CONVERGED
-    return z, max_iter, Status.NEWTON_FAILED
+class NewtonFunctions:
+    """An implicit step on one input list: the step Function ``(res, dx)`` with K dx = -res (sparse LU),
+    and, for modified Newton, the residual alone and the dense Jacobian, sharing the input buffers.
+    Input 0 is the unknown."""
+
+    def __init__(self, name: str, inputs: list, names: list[str], res: ca.MX, jac: ca.MX):
+        dx = -ca.solve(jac, res, "csparse")
+        self.function = ca.Function(name, inputs, [res, dx], names, ["res", "dx"])
+        self.full = NumericFunction(self.function)
+        self.n = int(res.numel())
+        self._residual = ca.Function(f"{name}_residual", inputs, [res], names, ["res"])
+        self._jacobian = ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"])
+        self._res: NumericFunction | None = None
+        self._jac: NumericFunction | None = None
+
+    def set_all(self, *args) -> None:
+        self.full.set_all(*args)
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        if self._res is None:
+            self._res = NumericFunction(self._residual, self.full.args)
+        self._res.set(0, z)
+        return self._res()[0]
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        if self._jac is None:
+            self._jac = NumericFunction(self._jacobian, self.full.args)
+        self._jac.set(0, z)
+        return self._jac()[0].reshape(self.n, self.n, order="F")
+
+
+class Newton:
+    """The Newton iteration of one run: full Newton (the exact Jacobian and its sparse LU every iteration,
+    in the step Function), or modified Newton (the inverse of a dense Jacobian kept across iterations and
+    steps while the increments contract by at least ``contraction`` per iteration, refreshed otherwise and
+    whenever the step's coefficients change).  Stops when max |dz / scale| < tol.  Holds the kept Jacobian:
+    one per run."""
+
+    def __init__(self, tol: float, max_iter: int, modified: bool = False, contraction: float = 0.25):
+        self.tol, self.max_iter, self.modified, self.contraction = tol, max_iter, modified, contraction
+        self._inv: np.ndarray | None = None
+        self._key: tuple | None = None
+        self.jacobians = 0
+
+    def solve(self, fns: NewtonFunctions, z0: np.ndarray, scale, key: tuple) -> tuple[np.ndarray, int, Status]:
+        """Solve for input 0 of ``fns`` (its other inputs set by the caller); ``key`` identifies the
+        coefficients of the step's Jacobian (a kept Jacobian with another key is refreshed)."""
+        z = np.array(z0, dtype=float)
+        if not self.modified:
+            for it in range(1, self.max_iter + 1):
+                fns.full.set(0, z)
+                dz = fns.full()[1]
+                if not np.all(np.isfinite(dz)):
+                    return z, it, Status.NEWTON_FAILED
+                z += dz
+                if float(np.max(np.abs(dz / scale), initial=0.0)) < self.tol:
+                    return z, it, Status.CONVERGED
+            return z, self.max_iter, Status.NEWTON_FAILED
+        fresh = False
+        if self._inv is None or key != self._key:
+            self._refresh(fns, z, key)
+            fresh = True
+        last = math.inf
+        for it in range(1, self.max_iter + 1):
+            dz = -(self._inv @ fns.residual(z))
+            if not np.all(np.isfinite(dz)):
+                self._inv = None  # keep no Jacobian of a failed iteration
+                return z, it, Status.NEWTON_FAILED
+            z += dz
+            size = float(np.max(np.abs(dz / scale), initial=0.0))
+            if size < self.tol:
+                return z, it, Status.CONVERGED
+            if size > self.contraction * last and not fresh:
+                self._refresh(fns, z, key)  # slow: a new Jacobian at the current iterate
+                fresh = True
+                last = math.inf
+            else:
+                fresh = False
+                last = size
+        self._inv = None
+        return z, self.max_iter, Status.NEWTON_FAILED
+
+    def _refresh(self, fns: NewtonFunctions, z: np.ndarray, key: tuple) -> None:
+        J = fns.jacobian(z)
+        self._inv = np.linalg.inv(J) if np.all(np.isfinite(J)) else np.full_like(J, np.nan)
+        self._key = key
+        self.jacobians += 1

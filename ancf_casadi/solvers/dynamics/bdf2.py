@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 
 from ...solution import Status
-from .base import NumericFunction, State, Step, newton
+from .base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
     from .system import System
@@ -54,17 +54,15 @@ class BDF2Stepper:
             C = ca.MX(system.C)
             res += C @ vb
             jac += c[0] / h * C
-        dx = -ca.solve(jac, res, "csparse")
         names = ["x1", "x0", "xm", "v0", "vm", "h", "c", "up1", "ap1", "mat", "t1", "p"]
-        self.function = ca.Function(
-            "bdf2_step", [x1, x0, xm, v0, vm, h, c, up1, ap1, mat, t1, p], [res, dx], names, ["res", "dx"]
-        )
-        self._fn = NumericFunction(self.function)
+        inputs = [x1, x0, xm, v0, vm, h, c, up1, ap1, mat, t1, p]
+        self.functions = NewtonFunctions("bdf2_step", inputs, names, res, jac)
+        self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
         return State(t, x, v, self.system.acceleration(x, v, t))
 
-    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step:
+    def step(self, state: State, h: float, newton: Newton) -> Step:
         s = self.system
         t1 = state.t + h
         up1, _, ap1 = s.support(t1)
@@ -73,8 +71,8 @@ class BDF2Stepper:
             c, xm, vm = BACKWARD_EULER, x, v
         else:
             c, xm, vm = coefficients(h / state.h), prev.x, prev.v
-        self._fn(None, x, xm, v, vm, h, c, up1, ap1, s.mat, t1, s.p_default)
-        x1, it, status = newton(self._fn, 0, 1, x + h * v + 0.5 * h**2 * a, s.scale, tol, max_iter)
+        self.functions.set_all(None, x, xm, v, vm, h, c, up1, ap1, s.mat, t1, s.p_default)
+        x1, it, status = newton.solve(self.functions, x + h * v + 0.5 * h**2 * a, s.scale, (h, c[0]))
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         v1, a1 = update(x1, x, xm, v, vm, h, c)

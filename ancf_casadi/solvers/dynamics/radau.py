@@ -13,7 +13,7 @@ import casadi as ca
 import numpy as np
 
 from ...solution import Status
-from .base import NumericFunction, State, Step, newton
+from .base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
     from .system import System
@@ -66,29 +66,23 @@ class RadauStepper:
                 row.append(blk)
             blocks.append(row)
         res = ca.vertcat(*res)
-        dA = -ca.solve(ca.blockcat(blocks), res, "csparse")
         names = ["A", "x0", "v0", "h", "up", "ap", "mat", "t0", "p"]
-        self.function = ca.Function(
-            "radau_step",
-            [ca.vertcat(*acc), x0, v0, h, ca.vertcat(*up_st), ca.vertcat(*ap_st), mat, t0, p],
-            [res, dA],
-            names,
-            ["res", "dA"],
-        )
-        self._fn = NumericFunction(self.function)
+        inputs = [ca.vertcat(*acc), x0, v0, h, ca.vertcat(*up_st), ca.vertcat(*ap_st), mat, t0, p]
+        self.functions = NewtonFunctions("radau_step", inputs, names, res, ca.blockcat(blocks))
+        self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
         return State(t, x, v, self.system.acceleration(x, v, t))
 
-    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step:
+    def step(self, state: State, h: float, newton: Newton) -> Step:
         s = self.system
         t1 = state.t + h
         stages = [s.support(state.t + c * h) for c in C]
         up = np.concatenate([st[0] for st in stages])
         ap = np.concatenate([st[2] for st in stages])
-        self._fn(None, state.x, state.v, h, up, ap, s.mat, state.t, s.p_default)
+        self.functions.set_all(None, state.x, state.v, h, up, ap, s.mat, state.t, s.p_default)
         scale = np.tile(s.scale, 3) / h**2
-        z, it, status = newton(self._fn, 0, 1, np.tile(state.a, 3), scale, tol, max_iter)
+        z, it, status = newton.solve(self.functions, np.tile(state.a, 3), scale, (h,))
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         acc = z.reshape(3, s.n)

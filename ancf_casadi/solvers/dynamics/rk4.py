@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...solution import Status
-from .base import State, Step
+from .base import Newton, State, Step
 
 if TYPE_CHECKING:
     from .system import System
@@ -22,8 +22,8 @@ class RK4Stepper:
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
         return State(t, x, v, self.system.acceleration(x, v, t))
 
-    def step(self, state: State, h: float, tol: float, max_iter: int) -> Step:
-        del tol, max_iter
+    def step(self, state: State, h: float, newton: Newton) -> Step:
+        del newton  # explicit
         acc = self.system.acceleration
         t, x, v = state.t, state.x, state.v
         k1x, k1v = v, state.a

@@ -11,7 +11,7 @@ import numpy as np
 from ...progress import Progress
 from ...solution import Status
 from .alpha import GeneralizedAlpha
-from .base import Integrator
+from .base import Integrator, Newton
 from .moments import MomentTracker
 from .options import Adaptive, Rayleigh
 from .system import System
@@ -59,6 +59,7 @@ def simulate(
     progress: bool | None = None,
     on_store: Callable[[dict], None] | None = None,
     system: System | None = None,
+    modified_newton: bool = False,
 ) -> Trajectory:
     """Integrate ``model`` from ``(x0, v0)`` (default: reference, at rest) over [0, t_end] with step ``dt``.
 
@@ -66,7 +67,9 @@ def simulate(
     stops being finite (``DIVERGED``), keeps what it computed and says where it stopped.  With ``adaptive``
     the step follows the integrator's error estimate and a failed Newton solve halves it.  ``on_store(row)``
     is called with each stored state (for incremental output); ``system`` reuses a :class:`System` built
-    for this model, integrator and damping.
+    for this model, integrator and damping.  ``modified_newton`` keeps the Jacobian (its dense inverse)
+    across iterations and steps while the iteration contracts fast (the trajectory then differs from full
+    Newton's within the Newton tolerance).
     """
     integrator = integrator or GeneralizedAlpha()
     _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every)
@@ -75,6 +78,7 @@ def simulate(
     build_s = time.perf_counter() - t_build
     t_wall = time.perf_counter()
     stepper = sys_.stepper
+    newton = Newton(newton_tol, max_iter, bool(modified_newton))  # per run, like the tracker
     tracker = MomentTracker(model)  # fresh for every run: the turn count is state of this run
     n = model.n_free
     x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
@@ -101,7 +105,7 @@ def simulate(
     h = float(dt)
     while state.t < t_end - 1e-12 * t_end:
         h = min(h, t_end - state.t)
-        step = stepper.step(state, h, newton_tol, max_iter)
+        step = stepper.step(state, h, newton)
         iters_total += step.iterations
         h_next = h
         if step.state is None:
@@ -151,4 +155,5 @@ def simulate(
         time.perf_counter() - t_wall,
         build_s,
         rejected,
+        newton.jacobians,
     )

@@ -64,6 +64,8 @@ class System:
         )
         U, W = calls.energy(model, x, up, mat, t, p)
         self._energy = NumericFunction(ca.Function("energy", [x, up, mat, t, p], [U, W], names, ["U", "W"]))
+        vf = ca.MX.sym("v", model.dofs.n_dofs)
+        self._kinetic = NumericFunction(ca.Function("kinetic", [vf], [0.5 * ca.bilin(ca.MX(M), vf, vf)]))
         self.stepper = integrator.stepper(self)
         self.build_s = time.perf_counter() - t0
 
@@ -106,7 +108,7 @@ class System:
         vfull = np.zeros(m.dofs.n_dofs)
         vfull[m.free] = v
         vfull[m.fixed] = vp
-        kinetic = 0.5 * float(ca.bilin(self.M_full, ca.DM(vfull), ca.DM(vfull)))
+        kinetic = float(self._kinetic(vfull)[0][0])
         U, W = self._energy(x, up, self.mat, t, self.p_default if p is None else p)
         q = m.q_ref.copy()
         q[m.fixed] += up

@@ -26,6 +26,7 @@ class Trajectory:
     wall_s: float
     build_s: float
     rejected: int = 0
+    jacobians: int = 0  # Jacobians formed apart from the step Function (modified Newton)
 
     @property
     def ok(self) -> bool:
