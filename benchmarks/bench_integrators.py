@@ -8,7 +8,9 @@ integrate (build of the step Functions apart), the Newton iterations and the tim
 ``--baseline REV`` adds the dynamics module of git revision REV (single-file ``solvers/dynamics.py``
 layout, loaded from ``git show`` into this process), so before and after run side by side in one process;
 it needs the model Functions of that revision's signature.  The tip of every variant is compared with
-the first one's (``tip_diff_m``).
+the first one's (``tip_diff_m``).  Variants: ``baseline`` (optional), ``newton`` (full Newton, the
+default), ``modified`` (modified Newton, ``simulate(..., modified_newton=True)``).  Interpreted casadi (no
+code generation).
 """
 
 from __future__ import annotations
@@ -54,6 +56,10 @@ def variants(baseline) -> dict:
         lambda m, integ: dynamics.System(m, integ),
         lambda m, integ, s: dynamics.simulate(m, integ, t_end=1.0, dt=1e-3, system=s),
     )
+    out["modified"] = (
+        lambda m, integ: dynamics.System(m, integ),
+        lambda m, integ, s: dynamics.simulate(m, integ, t_end=1.0, dt=1e-3, system=s, modified_newton=True),
+    )
     return out
 
 
@@ -61,18 +67,18 @@ def run(repeat: int, baseline) -> list[dict]:
     rows = []
     integ = dynamics.GeneralizedAlpha(0.8)
     for element in ("cable", "ne"):
-        model = pendulum.build(element, 10)
-        found = {}
-        systems = {}
+        found, systems, models = {}, {}, {}
         for name, (build, _) in variants(baseline).items():
+            models[name] = model = pendulum.build(element, 10)  # its own: the model caches its Functions
             t0 = time.perf_counter()
             systems[name] = build(model, integ)
             found[name] = {"build_s": time.perf_counter() - t0, "wall_s": []}
         for _ in range(repeat):  # interleaved
             for name, (_, go) in variants(baseline).items():
-                tr = go(model, integ, systems[name])
+                tr = go(models[name], integ, systems[name])
                 found[name]["wall_s"].append(tr.wall_s)
                 found[name]["iterations"] = tr.newton_iterations
+                found[name]["jacobians"] = getattr(tr, "jacobians", 0)
                 found[name]["tip"] = tr.point_history()[-1]
                 found[name]["status"] = tr.status.value
         first = next(iter(found.values()))["tip"]
@@ -81,12 +87,13 @@ def run(repeat: int, baseline) -> list[dict]:
             row = {
                 "element": element,
                 "n_elements": 10,
-                "n_unknowns": model.n_free,
+                "n_unknowns": models[name].n_free,
                 "variant": name,
                 "build_s": r["build_s"],
                 "wall_s": wall,
                 "wall_s_all": r["wall_s"],
                 "newton_iterations": r["iterations"],
+                "jacobians": r["jacobians"],
                 "us_per_iteration": 1e6 * wall / r["iterations"],
                 "tip_diff_m": float(np.linalg.norm(r["tip"] - first)),
                 "status": r["status"],

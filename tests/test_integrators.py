@@ -224,3 +224,31 @@ def test_modified_newton_agrees_with_full_newton(integ, small_pendulum):
     assert full.ok and mod.ok and full.jacobians == 0
     assert 0 < mod.jacobians < mod.steps  # Jacobians kept across steps
     np.testing.assert_allclose(mod.point_history(), full.point_history(), rtol=0, atol=1e-9)
+
+
+def test_whole_trajectory_function_matches_simulate_and_is_differentiable(small_pendulum):
+    """50 steps as one casadi Function (rootfinder + mapaccum): the states agree with the Python loop
+    within the Newton tolerance (measured 3e-11), and d x_end / d v0 by AD agrees with central
+    differences (step 1e-6: truncation and round-off about 1e-9 relative, measured 1.5e-9)."""
+    import casadi as ca
+
+    from ancf_casadi.solvers.dynamics import trajectory_function
+
+    integ = GeneralizedAlpha(0.8)
+    system = System(small_pendulum, integ)
+    steps, n = 50, small_pendulum.n_free
+    F = trajectory_function(system, steps, 1e-3)
+    P = ca.DM(system.n_params, steps)
+    X, _ = F(np.zeros(n), np.zeros(n), P)
+    tr = simulate(small_pendulum, integ, t_end=0.05, dt=1e-3, system=system)
+    np.testing.assert_allclose(np.array(X).T, tr.x[1:], rtol=0, atol=1e-9)
+    x0, v0 = ca.MX.sym("x0", n), ca.MX.sym("v0", n)
+    J = ca.Function("J", [x0, v0], [ca.jacobian(F(x0, v0, P)[0][:, -1], v0)])
+    Jn = np.array(J(np.zeros(n), np.zeros(n)))
+    eps, k = 1e-6, 3
+    e = np.zeros(n)
+    e[k] = eps
+    fd = (np.array(F(np.zeros(n), e, P)[0])[:, -1] - np.array(F(np.zeros(n), -e, P)[0])[:, -1]) / (2 * eps)
+    np.testing.assert_allclose(Jn[:, k], fd, rtol=0, atol=1e-7 * np.abs(fd).max())
+    with pytest.raises(ValueError, match="^integrator:"):
+        trajectory_function(System(small_pendulum, BDF2()), steps, 1e-3)

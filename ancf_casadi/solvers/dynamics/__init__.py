@@ -30,6 +30,7 @@ from .rk4 import RK4
 from .simulate import simulate
 from .system import System
 from .trajectory import Trajectory
+from .whole import trajectory_function
 
 __all__ = [
     "Adaptive",
@@ -55,4 +56,5 @@ __all__ = [
     "integrator_from_options",
     "integrator_options",
     "simulate",
+    "trajectory_function",
 ]

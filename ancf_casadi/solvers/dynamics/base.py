@@ -107,8 +107,8 @@ class NewtonFunctions:
         self.function = ca.Function(name, inputs, [res, dx], names, ["res", "dx"])
         self.full = NumericFunction(self.function)
         self.n = int(res.numel())
-        self._residual = ca.Function(f"{name}_residual", inputs, [res], names, ["res"])
-        self._jacobian = ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"])
+        self.residual_function = ca.Function(f"{name}_residual", inputs, [res], names, ["res"])
+        self.jacobian_function = ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"])
         self._res: NumericFunction | None = None
         self._jac: NumericFunction | None = None
 
@@ -117,13 +117,13 @@ class NewtonFunctions:
 
     def residual(self, z: np.ndarray) -> np.ndarray:
         if self._res is None:
-            self._res = NumericFunction(self._residual, self.full.args)
+            self._res = NumericFunction(self.residual_function, self.full.args)
         self._res.set(0, z)
         return self._res()[0]
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
         if self._jac is None:
-            self._jac = NumericFunction(self._jacobian, self.full.args)
+            self._jac = NumericFunction(self.jacobian_function, self.full.args)
         self._jac.set(0, z)
         return self._jac()[0].reshape(self.n, self.n, order="F")
 
