@@ -55,10 +55,17 @@ class Integrator(Protocol):
     """An integrator: frozen options with a name, an order and a stepper built for one system.
     ``estimates_error`` says whether it supports ``Adaptive`` step control."""
 
-    name: str
-    order: int
-    dissipative: bool
-    estimates_error: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def order(self) -> int: ...
+
+    @property
+    def dissipative(self) -> bool: ...
+
+    @property
+    def estimates_error(self) -> bool: ...
 
     def stepper(self, system: System) -> Stepper: ...
 
@@ -76,11 +83,11 @@ class NumericFunction:
         for i, a in enumerate(self.args):
             if f.nnz_in(i) != f.numel_in(i) or a.size != f.nnz_in(i):
                 raise ValueError(f"{f.name()}: input {i} is not a dense vector of {a.size} values")
-            self._buf.set_arg(i, memoryview(a))
+            self._buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
         for i, r in enumerate(self.res):
             if f.nnz_out(i) != f.numel_out(i):
                 raise ValueError(f"{f.name()}: output {i} is not dense")
-            self._buf.set_res(i, memoryview(r))
+            self._buf.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]
 
     def set(self, i: int, value) -> None:
         self.args[i][...] = value

@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from . import calls
 
+if TYPE_CHECKING:
+    from ...model import Model
 
-def highest_frequency(model) -> float:
+
+def highest_frequency(model: Model) -> float:
     """omega_max (rad/s) of the model linearised at the reference: generalised eigenvalues of K and M."""
     x0 = np.zeros(model.n_free)
     K = np.array(ca.densify(calls.static_tangent(model, x0, 0.0, model.mat, 0.0, calls.default_params(model))))

@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...loads import PointMoment
 from ...rotation import gradient_operators
+
+if TYPE_CHECKING:
+    from ...model import Model
 
 
 @dataclass
@@ -31,7 +35,7 @@ class _Branch:
 class MomentTracker:
     """Counts the turns of each conservative point moment through the branch cut over one run."""
 
-    def __init__(self, model):
+    def __init__(self, model: Model):
         self._branches: list[_Branch] = []
         dim = model.beam.dim
         triples = ((2, 0, 1),) if dim == 2 else ((0, 1, 2), (1, 2, 0), (2, 0, 1))

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from .alpha import HHT, GeneralizedAlpha, Newmark
 from .bdf2 import BDF2
 from .radau import RadauIIA
 from .rk4 import RK4
 
-INTEGRATORS: dict[str, type] = {
+INTEGRATORS: dict[str, Any] = {
     "generalized_alpha": GeneralizedAlpha,
     "hht": HHT,
     "newmark": Newmark,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,9 @@ from .moments import MomentTracker
 from .options import Adaptive, Rayleigh
 from .system import System
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ...model import Model
 
 
 def _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every) -> None:
@@ -45,7 +49,7 @@ def _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, 
 
 
 def simulate(
-    model,
+    model: Model,
     integrator: Integrator | None = None,
     t_end: float = 1.0,
     dt: float = 1e-3,
@@ -71,10 +75,10 @@ def simulate(
     across iterations and steps while the iteration contracts fast (the trajectory then differs from full
     Newton's within the Newton tolerance).
     """
-    integrator = integrator or GeneralizedAlpha()
-    _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every)
+    integ: Integrator = integrator or GeneralizedAlpha()
+    _check(model, integ, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every)
     t_build = time.perf_counter()
-    sys_ = system or System(model, integrator, damping)
+    sys_ = system or System(model, integ, damping)
     build_s = time.perf_counter() - t_build
     t_wall = time.perf_counter()
     stepper = sys_.stepper
@@ -88,7 +92,7 @@ def simulate(
             raise ValueError(f"{name}: expected {n} values (the free coordinates), got shape {arr.shape}")
     state = stepper.initial(0.0, x, v)
     ts, xs, vs, ens = [], [], [], []
-    bar = Progress(100, integrator.name, progress)
+    bar = Progress(100, integ.name, progress)
     shown = 0
 
     def store(st):
@@ -117,7 +121,7 @@ def simulate(
             break
         if adaptive is not None:
             # both error estimates are O(h^3): the step factor is (tol / est)^(1/3)
-            est = step.error
+            est = math.inf if step.error is None else step.error
             factor = 0.9 * (adaptive.tol / max(est, 1e-300)) ** (1.0 / 3.0)
             if est > adaptive.tol and h > adaptive.dt_min:
                 h = max(adaptive.dt_min, h * max(0.3, factor))
@@ -149,7 +153,7 @@ def simulate(
         energies,
         status,
         detail,
-        integrator.name,
+        integ.name,
         steps,
         iters_total,
         time.perf_counter() - t_wall,

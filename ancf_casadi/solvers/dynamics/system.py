@@ -14,6 +14,7 @@ from .moments import MomentTracker
 from .options import Rayleigh
 
 if TYPE_CHECKING:
+    from ...model import Model
     from .base import Integrator
 
 
@@ -27,7 +28,7 @@ class System:
     which call the model's Functions in one place (:mod:`.calls`).
     """
 
-    def __init__(self, model, integrator: Integrator, damping: Rayleigh | None = None):
+    def __init__(self, model: Model, integrator: Integrator, damping: Rayleigh | None = None):
         if model.material.density is None:
             raise ValueError("density: dynamics needs the material's density")
         if damping is not None and not isinstance(damping, Rayleigh):
@@ -51,7 +52,7 @@ class System:
         if damping is not None and damping.active:
             K0 = calls.static_tangent(model, ca.DM.zeros(self.n), 1.0, model.mat, 0.0, self.p_default)
             self.C: ca.DM | None = damping.mass * self.M_ff + damping.stiffness * K0
-            self._C_np = np.array(ca.densify(self.C))
+            self._C_np: np.ndarray | None = np.array(ca.densify(self.C))
         else:
             self.C, self._C_np = None, None
         self._chol = np.linalg.cholesky(np.array(ca.densify(self.M_ff)))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -13,7 +14,7 @@ from ...solution import Status
 class Trajectory:
     """States ``x`` (displacements of the free coordinates) and velocities ``v`` at the stored times ``t``."""
 
-    model: object
+    model: Any  # the Model
     t: np.ndarray
     x: np.ndarray  # (n_t, n_free) displacements of the free coordinates
     v: np.ndarray
