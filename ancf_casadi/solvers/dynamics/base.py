@@ -156,10 +156,11 @@ class Newton:
             for it in range(1, self.max_iter + 1):
                 fns.full.set(0, z)
                 dz = fns.full()[1]
-                if not np.all(np.isfinite(dz)):
+                size = float(np.max(np.abs(dz / scale), initial=0.0))  # nan or inf for a non-finite dz
+                if not math.isfinite(size):
                     return z, it, Status.NEWTON_FAILED
                 z += dz
-                if float(np.max(np.abs(dz / scale), initial=0.0)) < self.tol:
+                if size < self.tol:
                     return z, it, Status.CONVERGED
             return z, self.max_iter, Status.NEWTON_FAILED
         fresh = False
@@ -169,11 +170,11 @@ class Newton:
         last = math.inf
         for it in range(1, self.max_iter + 1):
             dz = -(self._inv @ fns.residual(z))
-            if not np.all(np.isfinite(dz)):
+            size = float(np.max(np.abs(dz / scale), initial=0.0))
+            if not math.isfinite(size):
                 self._inv = None  # keep no Jacobian of a failed iteration
                 return z, it, Status.NEWTON_FAILED
             z += dz
-            size = float(np.max(np.abs(dz / scale), initial=0.0))
             if size < self.tol:
                 return z, it, Status.CONVERGED
             if size > self.contraction * last and not fresh:

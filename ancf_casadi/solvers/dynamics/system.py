@@ -38,6 +38,7 @@ class System:
         self.integrator = integrator
         self.damping = damping
         self.n = model.n_free
+        self._n_dofs = model.dofs.n_dofs
         self.n_fixed = int(model.fixed.size)
         self.n_params = calls.n_params(model)
         self.p_default = calls.default_params(model)
@@ -106,7 +107,7 @@ class System:
         """(kinetic, strain, potential) at a stored state; ``tracker`` is the run's moment bookkeeping."""
         m = self.model
         up, vp, _ = self.support(t)
-        vfull = np.zeros(m.dofs.n_dofs)
+        vfull = np.zeros(self._n_dofs)
         vfull[m.free] = v
         vfull[m.fixed] = vp
         kinetic = float(self._kinetic(vfull)[0][0])
