@@ -77,6 +77,12 @@ def simulate(
     """
     integ: Integrator = integrator or GeneralizedAlpha()
     _check(model, integ, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every)
+    n = model.n_free
+    x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
+    v = np.zeros(n) if v0 is None else np.asarray(v0, dtype=float).copy()
+    for name, arr in (("x0", x), ("v0", v)):
+        if arr.shape != (n,):
+            raise ValueError(f"{name}: expected {n} values (the free coordinates), got shape {arr.shape}")
     t_build = time.perf_counter()
     sys_ = system or System(model, integ, damping)
     build_s = time.perf_counter() - t_build
@@ -84,12 +90,6 @@ def simulate(
     stepper = sys_.stepper
     newton = Newton(newton_tol, max_iter, bool(modified_newton))  # per run, like the tracker
     tracker = MomentTracker(model)  # fresh for every run: the turn count is state of this run
-    n = model.n_free
-    x = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).copy()
-    v = np.zeros(n) if v0 is None else np.asarray(v0, dtype=float).copy()
-    for name, arr in (("x0", x), ("v0", v)):
-        if arr.shape != (n,):
-            raise ValueError(f"{name}: expected {n} values (the free coordinates), got shape {arr.shape}")
     state = stepper.initial(0.0, x, v)
     ts, xs, vs, ens = [], [], [], []
     bar = Progress(100, integ.name, progress)
