@@ -229,3 +229,15 @@ def test_vectorised_rotation_and_points_equal_the_element_by_element_ones(rng):
     pos, _ = results.point(model.dofs, q, xs)
     for x, p in zip(xs, pos, strict=True):
         np.testing.assert_allclose(p, model.material_point(q, x), rtol=0, atol=1e-14)
+
+
+def test_every_package_is_installed():
+    """pyproject.toml lists the packages explicitly (the studies install under another name): a package
+    missing from the list would be absent from a regular, non-editable install."""
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(root).parts) for p in (root / "ancf_casadi").rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)

@@ -19,11 +19,11 @@ from ancf_casadi.solvers.dynamics import (
     GeneralizedAlpha,
     Newmark,
     RadauIIA,
-    _System,
+    System,
     highest_frequency,
     simulate,
 )
-from studies import cantilever_gravity, pendulum, spinup_prescribed
+from ancf_casadi_studies import cantilever_gravity, pendulum, spinup_prescribed
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_dissipation_of_the_highest_mode_follows_rho_inf():
     and damps its amplitude by about rho_inf per step below."""
     beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
     m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
-    K = np.array(ca.densify(m.functions.tangent(np.zeros(m.n_free), 0.0, m.mat)))
+    K = np.array(ca.densify(m.functions.tangent(np.zeros(m.n_free), 0.0, m.mat, 0.0, m.p_default)))
     M = np.array(ca.densify(m.mass[m.free.tolist(), m.free.tolist()]))
     Li = np.linalg.inv(np.linalg.cholesky(M))
     w2, V = np.linalg.eigh(Li @ K @ Li.T)
@@ -86,23 +86,22 @@ def test_dissipation_of_the_highest_mode_follows_rho_inf():
 
 def test_step_jacobian_matches_finite_differences(rng):
     m = pendulum.build("ne", 2)
-    sys_ = _System(m, None)
+    integ = GeneralizedAlpha(0.8)
+    sys_ = System(m, integ)
     n = m.n_free
     x0 = 1e-3 * rng.normal(size=n)
     v0, a0 = rng.normal(size=n), rng.normal(size=n)
-    f0 = np.asarray(sys_.force(x0, [], m.mat)).ravel()
+    z = np.zeros(m.fixed.size)  # the pin's coordinates do not move
+    f0 = sys_.force(x0, z, 0.0)
     x1 = x0 + 1e-3 * v0
-    args = (x0, v0, a0, f0, 1e-3, GeneralizedAlpha(0.8).coefficients(), [], [], [], m.mat)
-    res, dx, *_ = sys_.alpha_step(x1, *args)
+    args = (x0, v0, a0, f0, 1e-3, integ.coefficients(), z, z, z, m.mat, 1e-3, [])
+    step = sys_.stepper.function
+    res, dx = step(x1, *args)
     res, dx = np.asarray(res).ravel(), np.asarray(dx).ravel()
     d = 1e-8
     J = np.column_stack(
         [
-            (
-                np.asarray(sys_.alpha_step(x1 + d * e, *args)[0]).ravel()
-                - np.asarray(sys_.alpha_step(x1 - d * e, *args)[0]).ravel()
-            )
-            / (2 * d)
+            (np.asarray(step(x1 + d * e, *args)[0]).ravel() - np.asarray(step(x1 - d * e, *args)[0]).ravel()) / (2 * d)
             for e in np.eye(n)
         ]
     )
@@ -122,7 +121,7 @@ def test_gravity_cantilever_against_a_finer_reference():
     m = cantilever_gravity.build("ne", 10)
     a = simulate(m, GeneralizedAlpha(0.8), t_end=0.2, dt=1e-3)
     b = simulate(m, Newmark(), t_end=0.2, dt=1e-4, store_every=10)
-    from studies._dynamics import tip_difference
+    from ancf_casadi_studies._dynamics import tip_difference
 
     assert tip_difference(a, b) < 1e-4
 
@@ -155,7 +154,7 @@ def test_spinup_prescribed_bounded_with_stiffening_diverging_without():
 
 @pytest.mark.parametrize("name", ["cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"])
 def test_dynamic_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"studies.{name}")
+    module = importlib.import_module(f"ancf_casadi_studies.{name}")
     paths = module.save(module.run(fast=True, progress=False), tmp_path)
     assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
     with (tmp_path / f"{name}.csv").open() as fh:
@@ -203,7 +202,7 @@ def test_gravity_cantilever_full_second_against_the_reference():
     """NE, 10 elements, 1 s, against the trapezoidal rule at dt = 1e-4 (itself within 4e-7 m of
     generalized-alpha at dt = 1e-4): Radau IIA at dt = 1e-3 within 1e-4 m; the second-order default at
     dt = 1e-3 within 1.5e-4 m (phase error of the higher bending modes) and at dt = 5e-4 within 1e-4 m."""
-    from studies._dynamics import tip_difference
+    from ancf_casadi_studies._dynamics import tip_difference
 
     m = cantilever_gravity.build("ne", 10)
     ref = simulate(m, Newmark(), t_end=1.0, dt=1e-4, store_every=10)

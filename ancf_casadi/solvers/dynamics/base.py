@@ -1,0 +1,194 @@
+"""What every integrator shares: the state of a run, the outcome of a step, the protocol, the Newton loop
+and the buffered evaluation of a casadi Function on numpy arrays."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+import casadi as ca
+import numpy as np
+
+from ...solution import Status
+
+if TYPE_CHECKING:
+    from .system import System
+
+
+@dataclass(frozen=True)
+class State:
+    """The state at time ``t`` reached by a step of size ``h`` (0 at the start): positions ``x`` and
+    velocities ``v`` of the free coordinates, the acceleration ``a``, the residual force ``f`` where the
+    scheme keeps it, and the state before (multistep schemes)."""
+
+    t: float
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    f: np.ndarray | None = None
+    h: float = 0.0
+    previous: State | None = None
+
+
+@dataclass(frozen=True)
+class Step:
+    """The outcome of one attempted step: the new state (None when it failed), the Newton iterations
+    spent, and the scaled local error estimate (None for a scheme that has none)."""
+
+    state: State | None
+    status: Status
+    iterations: int = 0
+    error: float | None = None
+    detail: str = ""
+
+
+class Stepper(Protocol):
+    """Advances the state of one system by one step; holds the built Functions, no state of a run."""
+
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State: ...
+
+    def step(self, state: State, h: float, newton: Newton) -> Step: ...
+
+
+class Integrator(Protocol):
+    """An integrator: frozen options with a name, an order and a stepper built for one system.
+    ``estimates_error`` says whether it supports ``Adaptive`` step control."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def order(self) -> int: ...
+
+    @property
+    def dissipative(self) -> bool: ...
+
+    @property
+    def estimates_error(self) -> bool: ...
+
+    def stepper(self, system: System) -> Stepper: ...
+
+
+class NumericFunction:
+    """Evaluates a casadi Function on preallocated numpy buffers: ``set`` the inputs, call, read the
+    outputs (overwritten by the next call; copy what you keep).  No DM conversion per call.  Functions
+    with the same inputs can share their input buffers (``args``)."""
+
+    def __init__(self, f: ca.Function, args: list[np.ndarray] | None = None):
+        self.function = f
+        self._buf, self._eval = f.buffer()
+        self.args = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())] if args is None else args
+        self.res = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+        for i, a in enumerate(self.args):
+            if f.nnz_in(i) != f.numel_in(i) or a.size != f.nnz_in(i):
+                raise ValueError(f"{f.name()}: input {i} is not a dense vector of {a.size} values")
+            self._buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
+        for i, r in enumerate(self.res):
+            if f.nnz_out(i) != f.numel_out(i):
+                raise ValueError(f"{f.name()}: output {i} is not dense")
+            self._buf.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]
+
+    def set(self, i: int, value) -> None:
+        self.args[i][...] = value
+
+    def set_all(self, *args) -> None:
+        """Set the inputs in order; ``None`` leaves one as it is."""
+        for i, value in enumerate(args):
+            if value is not None:
+                self.args[i][...] = value
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        self.set_all(*args)
+        self._eval()
+        return self.res
+
+
+class NewtonFunctions:
+    """An implicit step on one input list: the step Function ``(res, dx)`` with K dx = -res (sparse LU),
+    and, for modified Newton, the residual alone and the dense Jacobian, sharing the input buffers.
+    Input 0 is the unknown."""
+
+    def __init__(self, name: str, inputs: list, names: list[str], res: ca.MX, jac: ca.MX):
+        dx = -ca.solve(jac, res, "csparse")
+        self.function = ca.Function(name, inputs, [res, dx], names, ["res", "dx"])
+        self.full = NumericFunction(self.function)
+        self.n = int(res.numel())
+        self.residual_function = ca.Function(f"{name}_residual", inputs, [res], names, ["res"])
+        self.jacobian_function = ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"])
+        self._res: NumericFunction | None = None
+        self._jac: NumericFunction | None = None
+
+    def set_all(self, *args) -> None:
+        self.full.set_all(*args)
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        if self._res is None:
+            self._res = NumericFunction(self.residual_function, self.full.args)
+        self._res.set(0, z)
+        return self._res()[0]
+
+    def jacobian(self, z: np.ndarray) -> np.ndarray:
+        if self._jac is None:
+            self._jac = NumericFunction(self.jacobian_function, self.full.args)
+        self._jac.set(0, z)
+        return self._jac()[0].reshape(self.n, self.n, order="F")
+
+
+class Newton:
+    """The Newton iteration of one run: full Newton (the exact Jacobian and its sparse LU every iteration,
+    in the step Function), or modified Newton (the inverse of a dense Jacobian kept across iterations and
+    steps while the increments contract by at least ``contraction`` per iteration, refreshed otherwise and
+    whenever the step's coefficients change).  Stops when max |dz / scale| < tol.  Holds the kept Jacobian:
+    one per run."""
+
+    def __init__(self, tol: float, max_iter: int, modified: bool = False, contraction: float = 0.25):
+        self.tol, self.max_iter, self.modified, self.contraction = tol, max_iter, modified, contraction
+        self._inv: np.ndarray | None = None
+        self._key: tuple | None = None
+        self.jacobians = 0
+
+    def solve(self, fns: NewtonFunctions, z0: np.ndarray, scale, key: tuple) -> tuple[np.ndarray, int, Status]:
+        """Solve for input 0 of ``fns`` (its other inputs set by the caller); ``key`` identifies the
+        coefficients of the step's Jacobian (a kept Jacobian with another key is refreshed)."""
+        z = np.array(z0, dtype=float)
+        if not self.modified:
+            for it in range(1, self.max_iter + 1):
+                fns.full.set(0, z)
+                dz = fns.full()[1]
+                size = float(np.max(np.abs(dz / scale), initial=0.0))  # nan or inf for a non-finite dz
+                if not math.isfinite(size):
+                    return z, it, Status.NEWTON_FAILED
+                z += dz
+                if size < self.tol:
+                    return z, it, Status.CONVERGED
+            return z, self.max_iter, Status.NEWTON_FAILED
+        fresh = False
+        if self._inv is None or key != self._key:
+            self._refresh(fns, z, key)
+            fresh = True
+        last = math.inf
+        for it in range(1, self.max_iter + 1):
+            dz = -(self._inv @ fns.residual(z))
+            size = float(np.max(np.abs(dz / scale), initial=0.0))
+            if not math.isfinite(size):
+                self._inv = None  # keep no Jacobian of a failed iteration
+                return z, it, Status.NEWTON_FAILED
+            z += dz
+            if size < self.tol:
+                return z, it, Status.CONVERGED
+            if size > self.contraction * last and not fresh:
+                self._refresh(fns, z, key)  # slow: a new Jacobian at the current iterate
+                fresh = True
+                last = math.inf
+            else:
+                fresh = False
+                last = size
+        self._inv = None
+        return z, self.max_iter, Status.NEWTON_FAILED
+
+    def _refresh(self, fns: NewtonFunctions, z: np.ndarray, key: tuple) -> None:
+        J = fns.jacobian(z)
+        self._inv = np.linalg.inv(J) if np.all(np.isfinite(J)) else np.full_like(J, np.nan)
+        self._key = key
+        self.jacobians += 1
