@@ -37,5 +37,5 @@ def test_slow_damped_ramp_settles_on_the_static_solution():
     static = ac.solve_static(_cantilever(ac.PointForce(1.0, force)), ac.Newton())
     tip_dyn = tr.point_history()[-1]
     tip_static = np.asarray(static.tip()["position"])
-    # near-critical damping of the first mode (omega_1 = 10.3 rad/s): every mode decays as exp(-10 t), e^-20 after the ramp
+    # near-critical damping of the first mode (omega_1 = 10.3 rad/s): each mode decays as exp(-10 t)
     assert np.allclose(tip_dyn, tip_static, atol=1e-6 * np.abs(static.tip()["displacement"][1]) + 1e-12)
