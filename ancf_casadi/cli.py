@@ -9,7 +9,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import logging
+import os
 import sys
+import warnings
 from importlib.metadata import entry_points
 from pathlib import Path
 
@@ -17,7 +20,9 @@ import numpy as np
 
 from .elements import ELEMENTS
 from .results import pad3, point, summary
-from .solution import SolveError, StaticSolution
+from .solution import SolveError, StaticSolution, Status
+
+log = logging.getLogger(__name__)
 
 STUDY_GROUP = "ancf_casadi.studies"
 # the paper's own examples, in its order: ``ancf-casadi study paper``
@@ -93,7 +98,7 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     }, rows
 
 
-def _run_dynamic(scene, a, x0, out: Path) -> int:
+def _run_dynamic(scene, a, x0, out: Path, caught: list) -> int:
     """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
     from .solvers.dynamics import simulate
 
@@ -133,62 +138,119 @@ def _run_dynamic(scene, a, x0, out: Path) -> int:
         "build_s": tr.build_s,
         "solve_s": tr.wall_s,
     }
-    (out / "result.json").write_text(json.dumps(result, indent=2))
-    print(out / "result.json")
+    _write_result(out, result, caught)
     if not tr.ok:
         sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
         return 1
     return 0
 
 
+class OutError(ValueError):
+    """An output folder that cannot be written; the message starts with ``out``."""
+
+
+def check_out(out: Path) -> Path:
+    """Check, before any solve, that the results can be written to the folder ``out`` (created later, by
+    the run): it is a folder or can become one, and the first existing folder on its way is writable."""
+    if out.exists() and not out.is_dir():
+        raise OutError(f"out: {str(out)!r} is a file, not a folder")
+    parent = out
+    while not parent.exists():
+        if parent.parent == parent:
+            break
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutError(f"out: {str(parent)!r} is a file, so {str(out)!r} cannot be a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutError(f"out: no permission to write in {str(parent)!r}")
+    return out
+
+
+def _write_result(out: Path, result: dict, caught: list) -> None:
+    result["warnings"] = list(dict.fromkeys([*result.get("warnings", []), *(str(w.message) for w in caught)]))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    for w in result["warnings"]:
+        sys.stderr.write(f"ancf-casadi: warning: {w}\n")
+    print(out / "result.json")
+
+
+def _failed_record(model, status: Status, detail: str) -> dict:
+    return summary(model, model.full(np.zeros(model.n_free)), status, detail)
+
+
 def cmd_solve(args) -> int:
     from .scene import DynamicAnalysis, PathAnalysis, SceneError, load_scene
+
+    out = Path(args.out)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            scene = load_scene(args.scene)
+            check_out(out)
+        except (SceneError, OutError) as exc:
+            return _fail(str(exc))
+        try:
+            x0 = scene.start()
+        except SolveError as exc:
+            _write_result(out, _failed_record(scene.model, exc.status, f"preload: {exc}"), caught)
+            sys.stderr.write(f"ancf-casadi: the preload's solve failed: {exc}\n")
+            return 1
+        a = scene.analysis
+        try:
+            if isinstance(a, DynamicAnalysis):
+                return _run_dynamic(scene, a, x0, out, caught)
+            if isinstance(a, PathAnalysis):
+                return _run_path(scene, a, x0, out, caught)
+            return _run_static(scene, a, x0, out, caught)
+        except Exception as exc:  # a defect, not a user error: say so in one line and keep a status
+            log.debug("unexpected failure", exc_info=True)
+            _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
+            sys.stderr.write(f"ancf-casadi: internal error ({type(exc).__name__}): {_first_line(exc)}\n")
+            return 1
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else type(exc).__name__
+
+
+def _run_path(scene, a, x0, out: Path, caught: list) -> int:
     from .solvers.continuation import continue_path
+
+    path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
+    result, rows = _path_result(path, a.monitor)
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "path.csv").open("w") as fh:
+        fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
+        for r in rows:
+            fh.write(
+                f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
+                f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
+            )
+    _write_result(out, result, caught)
+    if not path.status.ok:
+        sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
+        return 1
+    return 0
+
+
+def _run_static(scene, a, x0, out: Path, caught: list) -> int:
     from .solvers.statics import solve_static
 
-    try:
-        scene = load_scene(args.scene)
-    except SceneError as exc:
-        return _fail(str(exc))
-    a = scene.analysis
-    try:
-        x0 = scene.start()
-    except SolveError as exc:
-        return _fail(f"preload: the preliminary solve failed: {exc}", 1)
-    if isinstance(a, DynamicAnalysis):
-        return _run_dynamic(scene, a, x0, Path(args.out))
-    if isinstance(a, PathAnalysis):
-        path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        result, rows = _path_result(path, a.monitor)
-        with (out / "path.csv").open("w") as fh:
-            fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
-            for r in rows:
-                fh.write(
-                    f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
-                    f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
-                )
-        (out / "result.json").write_text(json.dumps(result, indent=2))
-        print(out / "result.json")
-        if not path.status.ok:
-            sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
-            return 1
-        return 0
     try:
         sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps, x0=x0)
         code = 0
     except SolveError as exc:
         sol, code = exc.solution, 1
         sys.stderr.write(f"ancf-casadi: solver did not converge: {exc}\n")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     result = result_dict(sol)
     if not all(np.isfinite(result["tip"]["position"])):
-        result["status"] = "diverged"
+        result["status"] = Status.DIVERGED.value
         code = 1
-    (out / "result.json").write_text(json.dumps(result, indent=2))
-    print(out / "result.json")
+    elif code == 0:
+        result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
+    _write_result(out, result, caught)
     return code
 
 
@@ -213,7 +275,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # the reader went away (``ancf-casadi elements --json | head``): not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

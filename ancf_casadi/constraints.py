@@ -121,7 +121,7 @@ class Symmetry(_Still):
     def fixed_dofs(self, dofs: DofMap) -> set[int]:
         el = dofs.beam.element
         if el.dim != 3:
-            raise ValueError(f"constraints: symmetry about Z = 0 needs a spatial element, {el.name!r} is planar")
+            raise ValueError(f"kind: symmetry about Z = 0 needs a spatial element, {el.name!r} is planar")
         fixed = set()
         for node in range(dofs.beam.n_nodes):
             for coord in el.parsed:
@@ -144,7 +144,12 @@ class Prescribed:
 
     def __post_init__(self) -> None:
         split_component(self.component)
-        v = float(self.value)
+        if isinstance(self.value, (bool, str, bytes)):
+            raise ValueError(f"value: must be a number (a displacement), got {self.value!r}")
+        try:
+            v = float(self.value)
+        except (TypeError, ValueError):
+            raise ValueError(f"value: must be a number (a displacement), got {self.value!r}") from None
         if not math.isfinite(v):
             raise ValueError(f"value: must be finite, got {self.value!r}")
 

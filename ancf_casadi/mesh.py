@@ -10,7 +10,25 @@ import numpy as np
 from .elements import Element, get_element
 
 
+# section dimensions relative to the length: beyond these the section's second moment (h^4 against L^4)
+# leaves double precision and the scaled problem is meaningless
+MIN_ASPECT = 1e-6
+MAX_ASPECT = 1e3
+
+
+def _coordinate(what: str, x) -> float:
+    """X of a point on the centreline: a real number (a ValueError naming ``what`` otherwise)."""
+    if isinstance(x, (bool, str, bytes)):
+        raise ValueError(f"{what}: must be a number (X on the centreline), got {x!r}")
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: must be a number (X on the centreline), got {x!r}") from None
+
+
 def _positive(name: str, value) -> float:
+    if isinstance(value, (bool, str, bytes)):
+        raise ValueError(f"{name}: must be a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -42,6 +60,13 @@ class Beam:
         object.__setattr__(self, "element", get_element(self.element))
         for name in ("length", "height", "width"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
+        for name in ("height", "width"):
+            ratio = getattr(self, name) / self.length
+            if not MIN_ASPECT <= ratio <= MAX_ASPECT:
+                raise ValueError(
+                    f"{name}: {getattr(self, name):g} m against a length of {self.length:g} m is outside the "
+                    f"range of a beam ({MIN_ASPECT:g} to {MAX_ASPECT:g} of the length)"
+                )
         n = self.n_elements
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"n_elements: must be a positive integer, got {n!r}")
@@ -83,7 +108,7 @@ class Beam:
 
     def node_at(self, x: float, what: str = "at") -> int:
         """The node at X = ``x``; a ValueError naming ``what`` if there is none."""
-        x = float(x)
+        x = _coordinate(what, x)
         if not math.isfinite(x):
             raise ValueError(f"{what}: must be finite, got {x}")
         pos = x / self.element_length
@@ -96,7 +121,7 @@ class Beam:
 
     def locate(self, x: float, what: str = "at") -> tuple[int, float]:
         """The element containing X = ``x`` and the local coordinate xi in [0, 1]."""
-        x = float(x)
+        x = _coordinate(what, x)
         tol = 1e-12 * self.length
         if not math.isfinite(x) or x < -tol or x > self.length + tol:
             raise ValueError(f"{what}: X = {x} lies outside the beam [0, {self.length:g}]")

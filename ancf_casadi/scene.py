@@ -18,13 +18,15 @@ from pathlib import Path
 
 import numpy as np
 
+from . import diagnostics
 from .constraints import SUPPORTS
 from .loads import LOADS
 from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import ItemError, Model
 from .solvers.continuation import ArcLength, LoadControl
-from .solvers.dynamics import BDF2, HHT, RK4, Adaptive, GeneralizedAlpha, Newmark, RadauIIA, Rayleigh
+from .solvers.dynamics import Adaptive, Rayleigh
+from .solvers.dynamics.registry import integrator_from_options, integrator_options
 from .solvers.statics import Ipopt, Newton, solve_static
 
 
@@ -173,19 +175,9 @@ def _load(i: int, data: dict, table: str = "load"):
     return _from_registry(f"{table}[{i}]", data, LOADS, "load")
 
 
-DYNAMIC_KEYS = {
-    "kind",
-    "t_end",
-    "dt",
-    "integrator",
-    "rho_inf",
-    "alpha",
-    "beta",
-    "gamma",
-    "adaptive_tol",
-    "rayleigh_mass",
-    "rayleigh_stiffness",
-}
+DYNAMIC_KEYS = {"kind", "t_end", "dt", "integrator", "adaptive_tol", "rayleigh_mass", "rayleigh_stiffness"} | (
+    integrator_options()
+)
 
 
 def _number(d: dict, key: str, default=None, positive: bool = True) -> float:
@@ -198,32 +190,9 @@ def _number(d: dict, key: str, default=None, positive: bool = True) -> float:
 def _dynamic(d: dict) -> DynamicAnalysis:
     _table(d, "analysis", DYNAMIC_KEYS, {"kind", "t_end", "dt"})
     name = d.get("integrator", "generalized_alpha")
-    options = {
-        "generalized_alpha": {"rho_inf"},
-        "hht": {"alpha"},
-        "newmark": {"beta", "gamma"},
-        "bdf2": set(),
-        "radau_iia": set(),
-        "rk4": set(),
-    }
-    if name not in options:
-        raise SceneError(f"analysis.integrator: unknown integrator {name!r}; known: {', '.join(options)}")
-    for key in ("rho_inf", "alpha", "beta", "gamma"):
-        if key in d and key not in options[name]:
-            raise SceneError(f"analysis.{key}: not an option of integrator {name!r}")
-    integ: object
     try:
-        if name == "generalized_alpha":
-            integ = GeneralizedAlpha(_number(d, "rho_inf", 0.8, positive=False))
-        elif name == "hht":
-            integ = HHT(_number(d, "alpha", 0.1, positive=False))
-        elif name == "newmark":
-            integ = Newmark(_number(d, "beta", 0.25), _number(d, "gamma", 0.5))
-        else:
-            integ = {"bdf2": BDF2, "radau_iia": RadauIIA, "rk4": RK4}[name]()
+        integ = integrator_from_options(name, {k: d[k] for k in integrator_options() if k in d})
     except ValueError as exc:
-        if isinstance(exc, SceneError):
-            raise
         raise _reraise("analysis", exc, {}) from None
     adaptive = Adaptive(tol=_number(d, "adaptive_tol")) if "adaptive_tol" in d else None
     damping = None
@@ -275,6 +244,8 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
         raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
     if kind is AnalysisKind.STATIC:
         return StaticAnalysis(steps, float(lam), solvers[name])
+    if lam == 0.0:
+        raise SceneError("analysis.lambda_end: a path from the unloaded beam needs a nonzero end load factor")
     if "steps" not in d:
         steps = 20
     method = d.get("method", "arclength")
@@ -316,7 +287,31 @@ def scene_from_dict(data: dict) -> Scene:
             raise _reraise("analysis", exc, {}) from None
     model = _model(beam, material, constraints, loads, "load")
     _model(beam, material, constraints, preloads, "preload")
+    _check_runnable(model, analysis, bool(preloads))
     return Scene(model, analysis, tuple(preloads))
+
+
+SIZE_KEYS = {"steps": "analysis.steps", "dt": "analysis.dt", "n_elements": "beam.elements"}
+
+
+def _check_runnable(model: Model, analysis, preloaded: bool) -> None:
+    """Refuse, before any graph is built, a scene that no solver can run: supports that leave the beam free
+    to translate in a static analysis, and sizes beyond this machine (:mod:`ancf_casadi.diagnostics`)."""
+    try:
+        if not isinstance(analysis, DynamicAnalysis) or preloaded:
+            diagnostics.check_supports(model)
+        if isinstance(analysis, DynamicAnalysis):
+            diagnostics.check_size(model, time_steps=math.ceil(analysis.t_end / analysis.dt))
+        elif isinstance(analysis, StaticAnalysis):
+            diagnostics.check_size(model, load_steps=analysis.steps)
+        else:
+            steps = getattr(analysis.method, "steps", 1)
+            diagnostics.check_size(model, load_steps=steps)
+    except ValueError as exc:
+        param, _, rest = str(exc).partition(":")
+        if param == "constraints":
+            raise SceneError(f"constraint:{rest}") from None
+        raise SceneError(f"{SIZE_KEYS.get(param, 'scene')}:{rest}") from None
 
 
 def _model(beam: Beam, material: Material, constraints: list, loads: list, table: str) -> Model:
@@ -345,11 +340,20 @@ def _list(value, name: str) -> list:
 
 
 def load_scene(path: str | Path) -> Scene:
+    """Read, parse and validate a scene file; every failure is a :class:`SceneError` naming ``scene``."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text())
+        text = path.read_bytes().decode("utf-8-sig")
     except FileNotFoundError:
         raise SceneError(f"scene: no such file {str(path)!r}") from None
+    except IsADirectoryError:
+        raise SceneError(f"scene: {str(path)!r} is a folder, not a scene file") from None
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"scene: {str(path)!r} is not UTF-8 text (byte {exc.start}); save it as UTF-8") from None
+    except OSError as exc:
+        raise SceneError(f"scene: cannot read {str(path)!r} ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"scene: not valid TOML ({exc})") from None
     return scene_from_dict(data)

@@ -151,6 +151,7 @@ class PreparedIpopt:
             "grad_f": grad_f,
             "hess_lag": hess_lag,
             "print_time": False,
+            "show_eval_warnings": False,  # a NaN in a trial point is a failed step, said by the status
             "ipopt.tol": self.tol,
             "ipopt.acceptable_iter": 0,
             "ipopt.max_iter": options.max_iter,
