@@ -9,7 +9,6 @@ import numpy as np
 
 from .elements import Element, get_element
 
-
 # section dimensions relative to the length: beyond these the section's second moment (h^4 against L^4)
 # leaves double precision and the scaled problem is meaningless
 MIN_ASPECT = 1e-6
