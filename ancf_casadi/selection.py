@@ -1,0 +1,307 @@
+"""Model selection: the element family, the mesh and (for dynamics) the integrator and step that meet a
+tolerance on a quantity of interest at the least CPU time.
+
+The rule:
+
+1. **Planar before spatial.** A spatial model whose loads, gravity and supports lie in the X–Y plane is
+   solved with planar elements (plane stress with the same E, nu, density and shear factor).
+2. **A cable where the section stays rigid.** The Euler–Bernoulli cables (``cable5``, ``cable``) miss the
+   shear flexibility and the section's deformation.  Their model error is estimated by the Timoshenko
+   shear-to-bending deflection ratio of a cantilever, ``phi = 3 E I / (k G A L^2) = E h^2 / (4 k G L^2)``
+   (relative to the quantity); a cable is a candidate only if ``phi`` is below the tolerance, and its
+   estimated error is ``phi |q|`` plus the discretisation estimate.  Measured (Newton, converged meshes):
+   on the slender Table 2 beam (h/L = 0.01) the cable's tip misses the converged NE tip by 8.4e-5
+   relative, phi = 7.6e-5; on the thick Table 5 beam (h/L = 0.5) by 18 %, phi = 19 %.
+   ``section="rigid"`` asks for Euler–Bernoulli physics (phi = 0), ``"deformable"`` excludes cables.
+3. **The mesh:** each family is refined by doubling from its coarsest useful mesh until the Richardson
+   estimate (:mod:`ancf_casadi.estimate`, three meshes, observed order) meets the tolerance; a family
+   stops as soon as its CPU time exceeds that of a model that already meets it.
+4. **The cheapest wins:** of the candidates that meet the tolerance, the one with the least CPU time
+   (process time, median of repeats for runs under 0.1 s) of building and solving its model.
+5. **Dynamics** (``t_end`` given): with the element and mesh of the model (or of the static choice, when
+   the scene has a static equilibrium), each integrator's step is halved from ``dt`` until the step-doubling
+   estimate of the tip history meets the tolerance; the cheapest integrator and step win.
+
+The saving is reported against the paper's fixed fine model, NE with 100 elements (statics) or the
+model's mesh with generalized-alpha at the smallest step tried (dynamics).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .constraints import Symmetry
+from .estimate import NOMINAL_ORDER, Estimate, richardson, step_doubling
+from .loads import Gravity, PointForce, PointMoment
+from .materials import Law, Material
+from .mesh import Beam
+from .model import Model
+
+RIGID_FAMILIES = (("cable5", 1), ("cable", 2))  # (element, coarsest mesh)
+DEFORMABLE_FAMILIES = (("ne_ans", 5), ("ne", 5))
+SPATIAL_FAMILIES = (("ne3d_eas", 5), ("shen", 5))
+SECTIONS = ("auto", "rigid", "deformable")
+REFERENCE_MESH = 100
+
+
+@dataclass(frozen=True)
+class Candidate:
+    element: str
+    n_elements: int
+    integrator: str | None
+    dt: float | None
+    estimated_error: float
+    cpu_s: float
+    meets: bool
+    model_error: float = 0.0
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The chosen model and the record of how it was chosen (``as_dict()`` is the ``model`` record)."""
+
+    element: str
+    n_elements: int
+    integrator: str | None
+    dt: float | None
+    estimated_error: float
+    tol: float
+    quantity: str
+    model: Model
+    estimate: Estimate | None
+    candidates: tuple[Candidate, ...] = ()
+    reference: dict = field(default_factory=dict)
+    met: bool = True
+
+    @property
+    def cpu_s(self) -> float:
+        return next(c.cpu_s for c in self.candidates if self._is(c))
+
+    def _is(self, c: Candidate) -> bool:
+        return (c.element, c.n_elements, c.integrator, c.dt) == (self.element, self.n_elements, self.integrator, self.dt)
+
+    def as_dict(self) -> dict:
+        return {
+            "element": self.element,
+            "n_elements": self.n_elements,
+            "integrator": self.integrator,
+            "dt": self.dt,
+            "estimated_error": self.estimated_error,
+            "tol": self.tol,
+            "met": self.met,
+            "quantity": self.quantity,
+            "estimate": self.estimate.as_dict() if self.estimate else None,
+            "cpu_s": self.cpu_s,
+            "reference": self.reference,
+            "candidates": [c.as_dict() for c in self.candidates],
+        }
+
+
+def _planar(model: Model) -> Model:
+    """A planar copy of a spatial model loaded and supported in the X–Y plane (ValueError if it is not)."""
+    loads = []
+    for ld in model.loads:
+        if isinstance(ld, (PointForce, Gravity)):
+            if abs(ld.value[2]) > 0:
+                raise ValueError("loads: out-of-plane load, the scene needs a spatial element")
+            loads.append(replace(ld, value=tuple(ld.value[:2])))
+        elif isinstance(ld, PointMoment):
+            v = tuple(np.atleast_1d(ld.value))
+            if len(v) == 3 and (v[0] or v[1]):
+                raise ValueError("loads: out-of-plane moment, the scene needs a spatial element")
+            loads.append(replace(ld, value=float(v[-1])))
+    m = model.material
+    mat = Material(Law.PLANE_STRESS, m.E, m.nu, m.density, m.shear_factor)
+    constraints = [c for c in model.constraints if not isinstance(c, Symmetry)]
+    beam = Beam("ne", model.beam.length, model.beam.height, model.beam.width, model.beam.n_elements)
+    return Model(beam, mat, constraints, loads)
+
+
+def from_description(desc: Mapping) -> Model:
+    """A template model from a scene-like description: ``beam`` (a mapping with ``length``, ``height``,
+    ``width`` and optionally ``element`` and ``elements``, or a :class:`Beam`), ``material``,
+    ``constraints`` and ``loads`` (lists of the library's objects)."""
+    for key in ("beam", "material"):
+        if key not in desc:
+            raise ValueError(f"{key}: the description needs a {key!r} entry")
+    b = desc["beam"]
+    if not isinstance(b, Beam):
+        b = Beam(b.get("element", "ne"), b["length"], b["height"], b["width"], b.get("elements", 10))
+    return Model(b, desc["material"], desc.get("constraints", ()), desc.get("loads", ()))
+
+
+def shear_ratio(model: Model) -> float:
+    """phi = E h^2 / (4 k G L^2): the cantilever's shear-to-bending tip deflection ratio (the cable's model
+    error, relative)."""
+    m, b = model.material, model.beam
+    G = m.E / (2.0 * (1.0 + m.nu))
+    return m.E * b.height**2 / (4.0 * m.shear_factor * G * b.length**2)
+
+
+def _cpu(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
+    """Median process time of ``fn`` (repeated while the runs are cheap) and its last result."""
+    times, out = [], None
+    for i in range(max(1, repeats)):
+        t0 = time.process_time()
+        out = fn()
+        times.append(time.process_time() - t0)
+        if i == 0 and times[0] > 0.1:
+            break
+    return statistics.median(times), out
+
+
+def _static_quantity(quantity) -> tuple[str, Callable]:
+    if callable(quantity):
+        return getattr(quantity, "__name__", "quantity"), quantity
+    if quantity in ("tip", "tip displacement"):
+        from .estimate import static_tip
+
+        return "tip displacement", static_tip
+    raise ValueError(f"quantity: unknown quantity {quantity!r}; use 'tip' or a function of the model")
+
+
+def choose_model(
+    model_or_description: Model | Mapping,
+    tol: float | None = None,
+    rtol: float | None = None,
+    quantity: str | Callable = "tip",
+    section: str = "auto",
+    max_elements: int = 320,
+    repeats: int = 3,
+    t_end: float | None = None,
+    dt: float = 4e-3,
+    integrators: tuple | None = None,
+    min_dt: float = 1e-4,
+) -> Choice:
+    """The cheapest model that meets ``tol`` (absolute, units of the quantity) or ``rtol`` (relative to
+    the quantity's norm) on ``quantity``; see the module documentation for the rule.  With ``t_end`` the
+    choice is dynamic (integrator and step for the tip history over [0, t_end])."""
+    if (tol is None) == (rtol is None):
+        raise ValueError("tol: give exactly one of tol (absolute) and rtol (relative)")
+    bound = tol if tol is not None else rtol
+    if not (isinstance(bound, (int, float)) and math.isfinite(bound) and bound > 0):
+        raise ValueError(f"{'tol' if tol is not None else 'rtol'}: must be a positive number, got {bound!r}")
+    if section not in SECTIONS:
+        raise ValueError(f"section: must be one of {SECTIONS}, got {section!r}")
+    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 2:
+        raise ValueError(f"max_elements: must be an integer >= 2, got {max_elements!r}")
+    if isinstance(model_or_description, Model):
+        template = model_or_description
+    elif isinstance(model_or_description, Mapping):
+        template = from_description(model_or_description)
+    else:
+        raise ValueError(f"model_or_description: expected a Model or a mapping, got {type(model_or_description)}")
+    if t_end is not None:
+        from .selection_dynamics import choose_dynamic
+
+        return choose_dynamic(template, tol, rtol, t_end, dt, integrators, min_dt, repeats)
+    return _choose_static(template, tol, rtol, quantity, section, max_elements, repeats)
+
+
+def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int, bool]]]:
+    spatial = template.beam.dim == 3
+    if spatial:
+        try:
+            template, spatial = _planar(template), False
+        except ValueError:
+            pass
+    if spatial:
+        return template, [(e, n, False) for e, n in SPATIAL_FAMILIES]
+    fams = [] if section == "deformable" else [(e, n, True) for e, n in RIGID_FAMILIES]
+    return template, fams + [(e, n, False) for e, n in DEFORMABLE_FAMILIES]
+
+
+def _with_element(template: Model, element: str, n: int) -> Model:
+    b = template.beam
+    threads = 2 if template.beam.dim == 3 else 1
+    return replace(template, beam=Beam(element, b.length, b.height, b.width, n), threads=threads)
+
+
+def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats) -> Choice:
+    name, qfun = _static_quantity(quantity)
+    template, families = _families(template, section)
+    phi = 0.0 if section == "rigid" else shear_ratio(template)
+    candidates: list[Candidate] = []
+    best: tuple[float, Candidate, Estimate, Model] | None = None
+    for element, n0, rigid in families:
+        model_rel = phi if rigid else 0.0
+        if rtol is not None and model_rel >= rtol:
+            continue  # the family's model error alone misses the tolerance
+        meshes, values = [], []
+        n = n0
+        while n <= max_elements:
+            m = _with_element(template, element, n)
+            cpu, value = _cpu(lambda m=m: qfun(replace(m)), repeats)
+            meshes.append(n)
+            values.append(np.asarray(value, dtype=float))
+            est = None
+            err = math.inf
+            if len(meshes) >= 2:
+                est = richardson(meshes[-3:], values[-3:], NOMINAL_ORDER.get(element, 2), name)
+                err = est.estimated_error + model_rel * est.scale
+            scale = float(np.linalg.norm(values[-1]))
+            limit = tol if tol is not None else rtol * scale
+            meets = err <= limit
+            cand = Candidate(element, n, None, None, err, cpu, meets, model_rel * scale)
+            candidates.append(cand)
+            if meets:
+                if best is None or cpu < best[0]:
+                    best = (cpu, cand, est, m)
+                break
+            if best is not None and cpu > best[0]:
+                break
+            n *= 2
+    reference = _reference_static(template, qfun, repeats)
+    if best is None:
+        last = min(candidates, key=lambda c: c.estimated_error)
+        m = _with_element(template, last.element, last.n_elements)
+        return Choice(last.element, last.n_elements, None, None, last.estimated_error, _limit(tol, rtol), name,
+                      m, None, tuple(candidates), reference, met=False)  # fmt: skip
+    cpu, cand, est, m = best
+    reference["saving"] = reference["cpu_s"] / cpu if cpu > 0 else math.inf
+    return Choice(cand.element, cand.n_elements, None, None, cand.estimated_error, _limit(tol, rtol), name, m, est,
+                  tuple(candidates), reference)  # fmt: skip
+
+
+def _limit(tol, rtol) -> float:
+    return tol if tol is not None else rtol
+
+
+def _reference_static(template: Model, qfun, repeats: int) -> dict:
+    element = "ne" if template.beam.dim == 2 else "shen"
+    m = _with_element(template, element, REFERENCE_MESH)
+    cpu, _ = _cpu(lambda: qfun(replace(m)), repeats)
+    return {"element": element, "n_elements": REFERENCE_MESH, "cpu_s": cpu}
+
+
+def step_candidates(model: Model, integrator, t_end: float, dt: float, tol, rtol, min_dt: float, repeats: int):
+    """Halve ``dt`` until the step-doubling estimate meets the tolerance; yields (Candidate, Estimate)."""
+    from .solvers.dynamics import simulate
+
+    def run(h):
+        return simulate(model, integrator, t_end=t_end, dt=h)
+
+    cpu_c, coarse = _cpu(lambda: run(dt), repeats)
+    h = dt
+    while h / 2 >= min_dt * (1 - 1e-9):
+        cpu_f, fine = _cpu(lambda h=h: run(h / 2), repeats)
+        if not (coarse.ok and fine.ok):
+            yield Candidate(model.beam.element.name, model.beam.n_elements, integrator.name, h / 2, math.inf,
+                            cpu_f, False), None  # fmt: skip
+        else:
+            a, b = coarse.point_history(), fine.point_history()[::2]
+            k = min(len(a), len(b))
+            est = step_doubling(a[:k], b[:k], integrator.order, h, scale=float(np.max(np.abs(b - b[0]))))
+            limit = tol if tol is not None else rtol * est.scale
+            yield Candidate(model.beam.element.name, model.beam.n_elements, integrator.name, h / 2,
+                            est.estimated_error, cpu_f, est.estimated_error <= limit), est  # fmt: skip
+        coarse, h = fine, h / 2
