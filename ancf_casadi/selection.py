@@ -14,7 +14,9 @@ The rule:
    relative, phi = 7.6e-5; on the thick Table 5 beam (h/L = 0.5) by 18 %, phi = 19 %.
    ``section="rigid"`` asks for Euler–Bernoulli physics (phi = 0), ``"deformable"`` excludes cables.
 3. **The mesh:** each family is refined by doubling from its coarsest useful mesh until the Richardson
-   estimate (:mod:`ancf_casadi.estimate`, three meshes, observed order) meets the tolerance; a family
+   estimate (:mod:`ancf_casadi.estimate`, three meshes, observed order) is below ``SAFETY`` = 0.5 times the
+   tolerance (on the thick Table 5 beam, NE with 80 elements, the true error was 1.19 times the estimate,
+   the observed order 1.10 still approaching its asymptotic 1); a family
    stops as soon as its CPU time exceeds that of a model that already meets it.
 4. **The cheapest wins:** of the candidates that meet the tolerance, the one with the least CPU time
    (process time, median of repeats for runs under 0.1 s) of building and solving its model.
@@ -48,6 +50,7 @@ DEFORMABLE_FAMILIES = (("ne_ans", 5), ("ne", 5))
 SPATIAL_FAMILIES = (("ne3d_eas", 5), ("shen", 5))
 SECTIONS = ("auto", "rigid", "deformable")
 REFERENCE_MESH = 100
+SAFETY = 0.5
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,12 @@ class Choice:
         return next(c.cpu_s for c in self.candidates if self._is(c))
 
     def _is(self, c: Candidate) -> bool:
-        return (c.element, c.n_elements, c.integrator, c.dt) == (self.element, self.n_elements, self.integrator, self.dt)
+        return (c.element, c.n_elements, c.integrator, c.dt) == (
+            self.element,
+            self.n_elements,
+            self.integrator,
+            self.dt,
+        )
 
     def as_dict(self) -> dict:
         return {
@@ -201,9 +209,7 @@ def choose_model(
     else:
         raise ValueError(f"model_or_description: expected a Model or a mapping, got {type(model_or_description)}")
     if t_end is not None:
-        from .selection_dynamics import choose_dynamic
-
-        return choose_dynamic(template, tol, rtol, t_end, dt, integrators, min_dt, repeats)
+        return _choose_dynamic(template, tol, rtol, t_end, dt, integrators, min_dt, repeats)
     return _choose_static(template, tol, rtol, quantity, section, max_elements, repeats)
 
 
@@ -250,7 +256,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
                 err = est.estimated_error + model_rel * est.scale
             scale = float(np.linalg.norm(values[-1]))
             limit = tol if tol is not None else rtol * scale
-            meets = err <= limit
+            meets = err <= SAFETY * limit
             cand = Candidate(element, n, None, None, err, cpu, meets, model_rel * scale)
             candidates.append(cand)
             if meets:
@@ -303,5 +309,38 @@ def step_candidates(model: Model, integrator, t_end: float, dt: float, tol, rtol
             est = step_doubling(a[:k], b[:k], integrator.order, h, scale=float(np.max(np.abs(b - b[0]))))
             limit = tol if tol is not None else rtol * est.scale
             yield Candidate(model.beam.element.name, model.beam.n_elements, integrator.name, h / 2,
-                            est.estimated_error, cpu_f, est.estimated_error <= limit), est  # fmt: skip
+                            est.estimated_error, cpu_f, est.estimated_error <= SAFETY * limit), est  # fmt: skip
         coarse, h = fine, h / 2
+
+
+def _choose_dynamic(template: Model, tol, rtol, t_end: float, dt: float, integrators, min_dt: float, repeats: int):
+    from .solvers.dynamics import BDF2, GeneralizedAlpha, RadauIIA, simulate
+
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ValueError(f"t_end: must be a positive number, got {t_end!r}")
+    if not (isinstance(dt, (int, float)) and 0 < dt <= t_end):
+        raise ValueError(f"dt: must lie in (0, t_end], got {dt!r}")
+    integrators = integrators or (GeneralizedAlpha(0.8), BDF2(), RadauIIA())
+    candidates: list[Candidate] = []
+    best: tuple[Candidate, Estimate, object] | None = None
+    for integ in integrators:
+        for cand, est in step_candidates(template, integ, t_end, dt, tol, rtol, min_dt, repeats):
+            candidates.append(cand)
+            if cand.meets:
+                if best is None or cand.cpu_s < best[0].cpu_s:
+                    best = (cand, est, integ)
+                break
+            if best is not None and cand.cpu_s > best[0].cpu_s:
+                break
+    ref_cpu, _ = _cpu(lambda: simulate(template, GeneralizedAlpha(0.8), t_end=t_end, dt=1e-3), 1)
+    reference = {"integrator": "generalized_alpha", "dt": 1e-3, "cpu_s": ref_cpu}
+    el, n = template.beam.element.name, template.beam.n_elements
+    name = "tip history"
+    if best is None:
+        last = min(candidates, key=lambda c: c.estimated_error)
+        return Choice(el, n, last.integrator, last.dt, last.estimated_error, _limit(tol, rtol), name, template, None,
+                      tuple(candidates), reference, met=False)  # fmt: skip
+    cand, est, _ = best
+    reference["saving"] = ref_cpu / cand.cpu_s if cand.cpu_s > 0 else math.inf
+    return Choice(el, n, cand.integrator, cand.dt, cand.estimated_error, _limit(tol, rtol), name, template, est,
+                  tuple(candidates), reference)  # fmt: skip
