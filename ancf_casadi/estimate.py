@@ -11,7 +11,8 @@ Nominal orders of the tip displacement, measured on the Table 2 cantilever (tip 
 ``ne``, ``patsh``, ``ne_ans``, ``omsh``: 2 (differences 4.2e-5, 1.0e-5, 2.6e-6, 6.5e-7 m from 10 to 160
 elements); ``cable``: 4, conservatively (5.9e-5, 1.2e-6, 2.0e-8 m from 2 to 16 elements: observed 5.7);
 ``cable5``: 6 (converged to 1e-10 m with one element).  On the thick Table 5 beam every element converges
-at order 1 (the clamp's stress singularity): the observed order, not the nominal one, is what the estimate then relies on.
+at order 1 (the clamp's stress singularity): the observed order, not the nominal one, is what the estimate
+then relies on.
 
 Step doubling: an integrator of order p run at dt and dt/2 has ``e(dt/2) ~ |q_dt - q_dt/2| / (2^p - 1)``
 (the max over the common stored times of the tip history).

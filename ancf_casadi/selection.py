@@ -13,10 +13,12 @@ The rule:
    on the slender Table 2 beam (h/L = 0.01) the cable's tip misses the converged NE tip by 8.4e-5
    relative, phi = 7.6e-5; on the thick Table 5 beam (h/L = 0.5) by 18 %, phi = 19 %.
    ``section="rigid"`` asks for Euler–Bernoulli physics (phi = 0), ``"deformable"`` excludes cables.
-3. **The mesh:** each family is refined by doubling from its coarsest useful mesh until the Richardson
-   estimate (:mod:`ancf_casadi.estimate`, three meshes, observed order) is below ``SAFETY`` = 0.5 times the
+3. **The mesh:** each family is refined from its coarsest useful mesh until the Richardson estimate
+   (:mod:`ancf_casadi.estimate`, the last three meshes, observed order) is below ``SAFETY`` = 0.7 times the
    tolerance (on the thick Table 5 beam, NE with 80 elements, the true error was 1.19 times the estimate,
-   the observed order 1.10 still approaching its asymptotic 1); a family
+   the observed order 1.10 still approaching its asymptotic 1).  The next mesh is the one the estimate
+   predicts, ``n (e / (SAFETY tol))^(1/p)`` plus 5 %, kept within 1.25 to 4 times the current one (doubling
+   while there is no estimate yet), so the chosen mesh is not up to twice finer than needed; a family
    stops as soon as its CPU time exceeds that of a model that already meets it.
 4. **The cheapest wins:** of the candidates that meet the tolerance, the one with the least CPU time
    (process time, median of repeats for runs under 0.1 s) of building and solving its model.
@@ -50,7 +52,7 @@ DEFORMABLE_FAMILIES = (("ne_ans", 5), ("ne", 5))
 SPATIAL_FAMILIES = (("ne3d_eas", 5), ("shen", 5))
 SECTIONS = ("auto", "rigid", "deformable")
 REFERENCE_MESH = 100
-SAFETY = 0.5
+SAFETY = 0.7
 
 
 @dataclass(frozen=True)
@@ -265,7 +267,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
                 break
             if best is not None and cpu > best[0]:
                 break
-            n *= 2
+            n = _next_mesh(n, est, err, SAFETY * limit)
     reference = _reference_static(template, qfun, repeats)
     if best is None:
         last = min(candidates, key=lambda c: c.estimated_error)
@@ -276,6 +278,13 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
     reference["saving"] = reference["cpu_s"] / cpu if cpu > 0 else math.inf
     return Choice(cand.element, cand.n_elements, None, None, cand.estimated_error, _limit(tol, rtol), name, m, est,
                   tuple(candidates), reference)  # fmt: skip
+
+
+def _next_mesh(n: int, est: Estimate | None, err: float, target: float) -> int:
+    if est is None or not math.isfinite(err) or err <= 0:
+        return 2 * n
+    predicted = n * (err / target) ** (1.0 / est.order) * 1.05
+    return int(math.ceil(min(max(predicted, 1.25 * n), 4.0 * n)))
 
 
 def _limit(tol, rtol) -> float:
