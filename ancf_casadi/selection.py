@@ -157,8 +157,9 @@ def shear_ratio(model: Model) -> float:
     return m.E * b.height**2 / (4.0 * m.shear_factor * G * b.length**2)
 
 
-def _cpu(fn: Callable[[], object], repeats: int) -> tuple[float, object]:
-    """Median process time of ``fn`` (repeated while the runs are cheap) and its last result."""
+def median_cpu(fn: Callable[[], object], repeats: int = 3) -> tuple[float, object]:
+    """Median process time of ``fn`` over ``repeats`` runs (one run if the first takes over 0.1 s) and its
+    last result."""
     times, out = [], None
     for i in range(max(1, repeats)):
         t0 = time.process_time()
@@ -248,7 +249,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
         n = n0
         while n <= max_elements:
             m = _with_element(template, element, n)
-            cpu, value = _cpu(lambda m=m: qfun(replace(m)), repeats)
+            cpu, value = median_cpu(lambda m=m: qfun(replace(m)), repeats)
             meshes.append(n)
             values.append(np.asarray(value, dtype=float))
             est = None
@@ -294,7 +295,7 @@ def _limit(tol, rtol) -> float:
 def _reference_static(template: Model, qfun, repeats: int) -> dict:
     element = "ne" if template.beam.dim == 2 else "shen"
     m = _with_element(template, element, REFERENCE_MESH)
-    cpu, _ = _cpu(lambda: qfun(replace(m)), repeats)
+    cpu, _ = median_cpu(lambda: qfun(replace(m)), repeats)
     return {"element": element, "n_elements": REFERENCE_MESH, "cpu_s": cpu}
 
 
@@ -305,10 +306,10 @@ def step_candidates(model: Model, integrator, t_end: float, dt: float, tol, rtol
     def run(h):
         return simulate(model, integrator, t_end=t_end, dt=h)
 
-    cpu_c, coarse = _cpu(lambda: run(dt), repeats)
+    cpu_c, coarse = median_cpu(lambda: run(dt), repeats)
     h = dt
     while h / 2 >= min_dt * (1 - 1e-9):
-        cpu_f, fine = _cpu(lambda h=h: run(h / 2), repeats)
+        cpu_f, fine = median_cpu(lambda h=h: run(h / 2), repeats)
         if not (coarse.ok and fine.ok):
             yield Candidate(model.beam.element.name, model.beam.n_elements, integrator.name, h / 2, math.inf,
                             cpu_f, False), None  # fmt: skip
@@ -341,7 +342,7 @@ def _choose_dynamic(template: Model, tol, rtol, t_end: float, dt: float, integra
                 break
             if best is not None and cand.cpu_s > best[0].cpu_s:
                 break
-    ref_cpu, _ = _cpu(lambda: simulate(template, GeneralizedAlpha(0.8), t_end=t_end, dt=1e-3), 1)
+    ref_cpu, _ = median_cpu(lambda: simulate(template, GeneralizedAlpha(0.8), t_end=t_end, dt=1e-3), 1)
     reference = {"integrator": "generalized_alpha", "dt": 1e-3, "cpu_s": ref_cpu}
     el, n = template.beam.element.name, template.beam.n_elements
     name = "tip history"
