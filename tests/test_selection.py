@@ -1,0 +1,180 @@
+"""Error estimates, model selection to a tolerance and the work-precision sweep.
+
+True errors are against the converged references of ``studies.work_precision.TABLE_REFERENCES`` (NE on
+fine meshes, Richardson-extrapolated: estimated error 5e-8 m on the slender beam, 2.8e-5 m on the thick
+one, both well below the tolerances tested: 2e-5 m and 1.9e-4 m at rtol = 1e-3).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import ancf_casadi as ac
+from ancf_casadi.estimate import mesh_estimate, observed_order, richardson, static_tip, step_doubling
+from ancf_casadi.selection import choose_model, median_cpu, shear_ratio
+from studies import work_precision as wp
+from studies.static_tables import CASES, build_model
+
+REF = {k: np.array(v) for k, v in wp.TABLE_REFERENCES.items()}
+CASE = {"table2": "slender_force", "table5": "thick_force"}
+
+
+def true_error(scene: str, model: ac.Model) -> float:
+    return float(np.linalg.norm(static_tip(model) - REF[scene]))
+
+
+# ---- estimates on synthetic sequences: exact answers -------------------------------------------------------
+def test_richardson_recovers_the_order_and_the_error_of_a_power_law():
+    meshes = (10, 20, 40)
+    values = [2.0 + 3.0 / n**2 for n in meshes]
+    est = richardson(meshes, values, nominal_order=4)
+    assert est.order_source == "observed" and est.order == pytest.approx(2.0, abs=1e-8)
+    assert est.estimated_error == pytest.approx(3.0 / 40**2, rel=1e-8)
+    assert est.extrapolated[0] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_richardson_with_an_uneven_ratio():
+    meshes = (10, 25, 40)
+    values = [1.0 - 0.5 / n**1.5 for n in meshes]
+    assert observed_order(meshes, abs(values[0] - values[1]), abs(values[1] - values[2])) == pytest.approx(1.5)
+    assert richardson(meshes, values, 2).estimated_error == pytest.approx(0.5 / 40**1.5, rel=1e-8)
+
+
+def test_two_meshes_or_a_non_converging_sequence_fall_back_to_the_nominal_order():
+    est = richardson((10, 20), [1.0 + 1 / 100, 1.0 + 1 / 400], 2)
+    assert est.order_source == "nominal" and est.estimated_error == pytest.approx(1 / 400)
+    est = richardson((10, 20, 40), [1.0, 1.1, 1.0], 2)  # differences do not shrink
+    assert est.order_source == "nominal" and est.order == 2
+
+
+def test_step_doubling_of_a_second_order_history():
+    t = np.linspace(0, 1, 11)[:, None]
+    exact = np.hstack([np.sin(t), np.cos(t)])
+    coarse, fine = exact + 4e-4 * t, exact + 1e-4 * t  # error C dt^2 at dt and dt/2
+    est = step_doubling(coarse, fine, order=2, dt=0.01)
+    assert est.estimated_error == pytest.approx(1e-4 * math.sqrt(2), rel=1e-9)  # the fine run's true error
+    assert est.steps == (0.01, 0.005)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: richardson((10, 20), [1.0], 2), "meshes:"),
+        (lambda: richardson((20, 10), [1.0, 2.0], 2), "meshes:"),
+        (lambda: richardson((10, 20), [1.0, 2.0], 0), "nominal_order:"),
+        (lambda: step_doubling([1.0, 2.0], [1.0], 2, 0.1), "coarse:"),
+        (lambda: choose_model(build_model(CASES["slender_force"], "ne", 2)), "tol:"),
+        (lambda: choose_model(build_model(CASES["slender_force"], "ne", 2), tol=1e-3, rtol=1e-3), "tol:"),
+        (lambda: choose_model(build_model(CASES["slender_force"], "ne", 2), rtol=-1.0), "rtol:"),
+        (lambda: choose_model(build_model(CASES["slender_force"], "ne", 2), rtol=1e-3, section="x"), "section:"),
+        (lambda: choose_model(build_model(CASES["slender_force"], "ne", 2), rtol=1e-3, quantity="x"), "quantity:"),
+        (lambda: choose_model({"material": None}, rtol=1e-3), "beam:"),
+        (lambda: wp.run(jobs=0), "jobs:"),
+    ],
+)
+def test_bad_input_names_the_parameter(call, message):
+    with pytest.raises(ValueError, match=f"^{message}"):
+        call()
+
+
+# ---- estimates on the cantilevers: within a factor 3 of the true error -------------------------------------
+@pytest.mark.parametrize("scene", ["table2", "table5"])
+@pytest.mark.parametrize("element, meshes", [("ne", (10, 20, 40)), ("cable", (2, 4, 8))])
+def test_mesh_estimate_within_a_factor_3_of_the_true_discretisation_error(scene, element, meshes):
+    model = build_model(CASES[CASE[scene]], element, meshes[0])
+    est = mesh_estimate(model, meshes)
+    if element == "ne":
+        true = true_error(scene, build_model(CASES[CASE[scene]], element, meshes[-1]))
+    else:  # the cable converges to its own (Euler–Bernoulli) limit: its discretisation error against that
+        true = float(np.linalg.norm(static_tip(build_model(CASES[CASE[scene]], element, 64)) - est.value))
+    assert est.estimated_error / 3 <= true <= 3 * est.estimated_error, (est, true)
+
+
+@pytest.mark.parametrize("scene", ["table2", "table5"])
+def test_the_cables_model_error_estimate_within_a_factor_3(scene):
+    """phi = E h^2 / (4 k G L^2) against the converged cable5's distance from the continuum reference."""
+    model = build_model(CASES[CASE[scene]], "cable5", 8)
+    phi = shear_ratio(model)
+    true = true_error(scene, model) / np.linalg.norm(REF[scene])
+    assert phi / 3 <= true <= 3 * phi, (phi, true)
+
+
+# ---- the chosen model against the sweep --------------------------------------------------------------------
+def cheapest_meeting(scene: str, tol: float, sweep: dict) -> float:
+    cpus = []
+    for element, meshes in sweep.items():
+        for n in meshes:
+            err, cpu = wp._static_task(scene, element, n)
+            if err * np.linalg.norm(REF[scene]) <= tol:
+                cpus.append(cpu)
+    assert cpus, "no sweep entry meets the tolerance"
+    return min(cpus)
+
+
+def check_choice(scene: str, rtol: float, sweep: dict) -> None:
+    choice = choose_model(build_model(CASES[CASE[scene]], "ne", 10), rtol=rtol)
+    tol = rtol * np.linalg.norm(REF[scene])
+    assert choice.met
+    err = true_error(scene, choice.model)
+    assert err < tol, (choice.as_dict(), err)
+    assert choice.estimated_error / 3 <= err <= 3 * choice.estimated_error
+    rel_err, cpu = wp._static_task(scene, choice.element, choice.n_elements)
+    assert cpu <= 2.0 * cheapest_meeting(scene, tol, sweep), choice.as_dict()
+    record = choice.as_dict()
+    for key in ("element", "n_elements", "integrator", "dt", "estimated_error", "candidates"):
+        assert key in record
+    assert record["reference"]["n_elements"] == 100 and record["reference"]["saving"] > 0
+
+
+def test_slender_cantilever_rtol_1e_3_picks_a_cable():
+    sweep = {"cable5": (1, 2, 4), "cable": (2, 4, 8), "ne": (10, 20, 40, 80), "ne_ans": (10, 20, 40, 80)}
+    check_choice("table2", 1e-3, sweep)
+    assert choose_model(build_model(CASES["slender_force"], "ne", 10), rtol=1e-3).element.startswith("cable")
+
+
+@pytest.mark.slow
+def test_slender_cantilever_rtol_1e_5_needs_the_section():
+    """The cable's model error (8.4e-5) exceeds 1e-5: a shear-deformable element, finely meshed."""
+    sweep = {"ne": (160, 240, 320), "ne_ans": (160, 240, 320), "patsh": (160, 240, 320)}
+    check_choice("table2", 1e-5, sweep)
+
+
+@pytest.mark.slow
+def test_thick_beam_rtol_1e_3_excludes_cables():
+    sweep = {"cable5": (4, 8), "ne": (80, 120, 160, 320), "ne_ans": (80, 120, 160, 320), "patsh": (80, 160, 320)}
+    check_choice("table5", 1e-3, sweep)
+
+
+@pytest.mark.slow
+def test_thick_beam_rtol_1e_5_is_reported_unmet():
+    """Every element converges at order 1 on the thick beam (the clamp): 1e-5 would need ~10^4 elements."""
+    choice = choose_model(build_model(CASES["thick_force"], "ne", 10), rtol=1e-5, max_elements=160)
+    assert not choice.met and choice.estimated_error > 1e-5 * np.linalg.norm(REF["table5"])
+
+
+def test_a_spatial_in_plane_scene_is_solved_with_planar_elements():
+    model = build_model(CASES["slender_force"], "shen", 2)  # Lamé material, symmetry, in-plane load
+    choice = choose_model(model, rtol=1e-3)
+    assert choice.model.beam.dim == 2 and choice.element.startswith("cable")
+
+
+def test_median_cpu_returns_the_result():
+    cpu, out = median_cpu(lambda: sum(range(1000)), 3)
+    assert out == 499500 and cpu >= 0
+
+
+# ---- the sweep: parallel == serial ------------------------------------------------------------------------
+def test_parallel_sweep_gives_the_serial_rows():
+    serial = wp.run(fast=True, jobs=1, scenes=("table2",), progress=False)["rows"]
+    parallel = wp.run(fast=True, jobs=2, scenes=("table2",), progress=False)["rows"]
+    keys = ("scene", "element", "n_elements", "integrator", "dt", "error")  # cpu_s is a measurement
+    assert [tuple(r[k] for k in keys) for r in serial] == [tuple(r[k] for k in keys) for r in parallel]
+    assert len(serial) == len(wp.ELEMENTS) * 3 and all(math.isfinite(r["error"]) for r in serial)
+    assert any(r["pareto"] for r in serial)
+
+
+def test_pareto_front():
+    rows = [{"error": 1.0, "cpu_s": 1.0}, {"error": 0.5, "cpu_s": 2.0}, {"error": 2.0, "cpu_s": 3.0}]
+    rows.append({"error": math.nan, "cpu_s": 0.1})
+    assert wp.pareto(rows) == [True, True, False, False]
