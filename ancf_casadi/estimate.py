@@ -192,3 +192,13 @@ def step_estimate(model, integrator, t_end: float, dt: float, **simulate_kw) -> 
     a, b = coarse.point_history(), fine.point_history()[::2]
     n = min(len(a), len(b))
     return step_doubling(a[:n], b[:n], integrator.order, dt, scale=float(np.max(np.abs(b - b[0]))))
+
+
+def solution_estimate(model, quantity: Callable | None = None, name: str = "tip displacement") -> Estimate:
+    """The error estimate of ``model`` as meshed (``n`` elements) from the coarser meshes ``n/4`` and ``n/2``
+    (or, below 4 elements, from ``n`` against ``2n`` and ``4n``, reported for the finest): what ``result.json``
+    reports as ``estimated_error`` for a static solve."""
+    n = model.beam.n_elements
+    meshes = (n // 4, n // 2, n) if n >= 4 else (n, 2 * n, 4 * n)
+    meshes = tuple(sorted(set(meshes)))
+    return mesh_estimate(model, meshes, quantity, name)

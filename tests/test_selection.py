@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.estimate import mesh_estimate, observed_order, richardson, static_tip, step_doubling
+from ancf_casadi.estimate import (
+    mesh_estimate,
+    observed_order,
+    richardson,
+    solution_estimate,
+    static_tip,
+    step_doubling,
+)
 from ancf_casadi.selection import choose_model, median_cpu, shear_ratio
 from studies import work_precision as wp
 from studies.static_tables import CASES, build_model
@@ -157,6 +164,32 @@ def test_a_spatial_in_plane_scene_is_solved_with_planar_elements():
     model = build_model(CASES["slender_force"], "shen", 2)  # Lamé material, symmetry, in-plane load
     choice = choose_model(model, rtol=1e-3)
     assert choice.model.beam.dim == 2 and choice.element.startswith("cable")
+
+
+def test_solution_estimate_of_a_meshed_model():
+    model = build_model(CASES["slender_force"], "ne", 40)
+    est = solution_estimate(model)
+    assert est.meshes == (10, 20, 40) and est.order_source == "observed"
+    assert est.estimated_error / 3 <= true_error("table2", model) <= 3 * est.estimated_error
+
+
+@pytest.mark.slow
+def test_dynamic_choice_meets_the_tolerance_on_the_gravity_cantilever():
+    """Reference: Radau IIA at dt = 1.25e-4 (order 5: its own error is far below the tolerance)."""
+    from ancf_casadi.solvers.dynamics import INTEGRATORS, RadauIIA, simulate
+    from studies import cantilever_gravity
+
+    model = cantilever_gravity.build("ne", 10)
+    t_end, rtol = 0.02, 1e-2
+    choice = choose_model(model, rtol=rtol, t_end=t_end, dt=2e-3, min_dt=2.5e-4)
+    assert choice.met and choice.integrator in INTEGRATORS
+    ref = simulate(model, RadauIIA(), t_end=t_end, dt=1.25e-4, progress=False).point_history()
+    run = simulate(model, INTEGRATORS[choice.integrator](), t_end=t_end, dt=choice.dt, progress=False)
+    every = round(choice.dt / 1.25e-4)
+    err = float(np.max(np.abs(run.point_history() - ref[::every])))
+    scale = float(np.max(np.abs(ref - ref[0])))
+    assert err < rtol * scale
+    assert choice.estimated_error / 3 <= err <= 3 * choice.estimated_error
 
 
 def test_median_cpu_returns_the_result():
