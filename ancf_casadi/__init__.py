@@ -18,6 +18,7 @@ from .loads import Gravity, MomentFormulation, PointForce, PointMoment
 from .materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
 from .mesh import Beam
 from .model import Model, ModelFunctions
+from .selection import choose_model
 from .solution import SolveError, StaticSolution, Status
 from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
 from .solvers.statics import Ipopt, Newton, solve_static
@@ -51,6 +52,7 @@ __all__ = [
     "Status",
     "Symmetry",
     "analytic",
+    "choose_model",
     "continue_path",
     "element_kernel",
     "get_element",

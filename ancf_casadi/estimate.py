@@ -202,3 +202,20 @@ def solution_estimate(model, quantity: Callable | None = None, name: str = "tip 
     meshes = (n // 4, n // 2, n) if n >= 4 else (n, 2 * n, 4 * n)
     meshes = tuple(sorted(set(meshes)))
     return mesh_estimate(model, meshes, quantity, name)
+
+
+def limit_load(model, x0=None, method=None, lam_end: float = 1.0) -> float:
+    """The load factor of the first limit point on the path of ``model`` from ``x0`` (pseudo-arc-length by
+    default): the quantity of interest of a path, for :func:`mesh_estimate`.
+
+    Not yet a reliable basis for Richardson: on the snap-through arch (NE, ds = 0.01) it measured 0.22554,
+    0.24914, 0.24795, 0.24744 for 5, 10, 20, 40 elements, a non-monotone sequence whose three-mesh estimate
+    (6.3e-5 at 20 elements) is ten times below the difference to 40 elements; the located limit point is
+    as precise as the arc-length step."""
+    from .solvers.continuation import ArcLength, EventKind, continue_path
+
+    path = continue_path(model, method or ArcLength(ds=0.02), lam_end=lam_end, x0=x0, progress=False)
+    for ev in path.events:
+        if ev.kind is EventKind.LIMIT_POINT:
+            return float(ev.lam)
+    raise ValueError(f"model: the path to lam = {lam_end} has no limit point ({path.status.value})")
