@@ -14,7 +14,8 @@ The rule:
    relative, phi = 7.6e-5; on the thick Table 5 beam (h/L = 0.5) by 18 %, phi = 19 %.
    ``section="rigid"`` asks for Euler–Bernoulli physics (phi = 0), ``"deformable"`` excludes cables.
 3. **The mesh:** each family is refined from its coarsest useful mesh until the Richardson estimate
-   (:mod:`ancf_casadi.estimate`, the last three meshes, observed order) is below ``SAFETY`` = 0.7 times the
+   (:mod:`ancf_casadi.estimate`, the last three meshes, never two: on the elastica the cable5's two-mesh
+   estimate with its nominal order 6 was 3.4 times below the true error) is below ``SAFETY`` = 0.7 times the
    tolerance (on the thick Table 5 beam, NE with 80 elements, the true error was 1.19 times the estimate,
    the observed order 1.10 still approaching its asymptotic 1).  The next mesh is the one the estimate
    predicts, ``n (e / (SAFETY tol))^(1/p)`` plus 5 %, kept within 1.25 to 4 times the current one (doubling
@@ -41,7 +42,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .constraints import Symmetry
+from .elements import get_element
 from .estimate import NOMINAL_ORDER, Estimate, richardson, step_doubling
+from .kernel import element_kernel
 from .loads import Gravity, PointForce, PointMoment
 from .materials import Law, Material
 from .mesh import Beam
@@ -247,6 +250,8 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
             continue  # the family's model error alone misses the tolerance
         meshes, values = [], []
         n = n0
+        el = get_element(element)
+        element_kernel(el, Law.ISOTROPIC if el.dim == 3 else Law.PLANE_STRESS)  # built once, not a candidate's cost
         while n <= max_elements:
             m = _with_element(template, element, n)
             cpu, value = median_cpu(lambda m=m: qfun(replace(m)), repeats)
@@ -254,7 +259,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
             values.append(np.asarray(value, dtype=float))
             est = None
             err = math.inf
-            if len(meshes) >= 2:
+            if len(meshes) >= 3:  # an observed order: with two meshes the cable5's nominal 6 can be 3x optimistic
                 est = richardson(meshes[-3:], values[-3:], NOMINAL_ORDER.get(element, 2), name)
                 err = est.estimated_error + model_rel * est.scale
             scale = float(np.linalg.norm(values[-1]))

@@ -160,6 +160,20 @@ def test_thick_beam_rtol_1e_5_is_reported_unmet():
     assert not choice.met and choice.estimated_error > 1e-5 * np.linalg.norm(REF["table5"])
 
 
+@pytest.mark.slow
+def test_elastica_rtol_1e_3_against_the_exact_elastica():
+    """P L^2/EI = 10; reference: the inextensible elastica (elliptic integrals).  The cable5's two-mesh
+    estimate was 3.4x optimistic here, so the selection waits for three meshes."""
+    from studies import elastica
+
+    ref = ac.analytic.cantilever_elastica(10.0)
+    ref = np.array([ref.ux, ref.uy]) * elastica.L
+    choice = choose_model(elastica.model("ne", 10, 10.0), rtol=1e-3)
+    err = float(np.linalg.norm(static_tip(choice.model) - ref))
+    assert choice.element.startswith("cable") and err < 1e-3 * np.linalg.norm(ref)
+    assert choice.estimated_error / 3 <= err <= 3 * choice.estimated_error
+
+
 def test_a_spatial_in_plane_scene_is_solved_with_planar_elements():
     model = build_model(CASES["slender_force"], "shen", 2)  # Lamé material, symmetry, in-plane load
     choice = choose_model(model, rtol=1e-3)
