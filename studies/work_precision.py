@@ -139,7 +139,7 @@ def run_task(task: tuple) -> dict:
     return row
 
 
-def tasks(fast: bool = False, scenes: tuple[str, ...] | None = None, jobs: int = 1) -> list[tuple]:
+def tasks(fast: bool = False, scenes: tuple[str, ...] | None = None, jobs: int = 1, executor=None) -> list[tuple]:
     """The runs of the study (the dynamic references are computed here, in ``jobs`` processes)."""
     scenes = scenes or STATIC_SCENES + DYNAMIC_SCENES
     meshes = (2, 5, 10) if fast else MESHES
@@ -154,7 +154,7 @@ def tasks(fast: bool = False, scenes: tuple[str, ...] | None = None, jobs: int =
         integrators = ("generalized_alpha", "bdf2", "radau_iia") if fast else INTEGRATORS
         sample = dts[0]
         ref_tasks = [(s, "radau_iia", dts[-1] / 4, t_end, sample) for s in dyn]
-        refs = _map(_tips_task, ref_tasks, jobs)
+        refs = _map(_tips_task, ref_tasks, jobs, executor=executor)
         for scene, (ref, _, _) in zip(dyn, refs, strict=True):
             out += [(scene, "ne", 10, ig, dt, t_end, sample, ref.tolist()) for ig in integrators for dt in dts]
     return out
@@ -164,8 +164,17 @@ def _tips_task(args: tuple):
     return _tips(*args)
 
 
-def _map(fn, items: list, jobs: int, label: str | None = None, progress: bool | None = None) -> list:
+def _map(fn, items: list, jobs: int, label: str | None = None, progress: bool | None = None, executor=None) -> list:
+    """``[fn(it) for it in items]``, in ``jobs`` processes or on ``executor`` (anything with an ordered
+    ``map``: a ``concurrent.futures`` executor, ``dask.distributed.Client(...).get_executor()``)."""
     bar = Progress(len(items), label, progress) if label else None
+    if executor is not None:
+        out = []
+        for res in executor.map(fn, items):
+            out.append(res)
+            if bar:
+                bar.advance()
+        return out
     if jobs <= 1:
         out = []
         for it in items:
@@ -214,14 +223,20 @@ def default_jobs() -> int:
 
 
 def run(
-    fast: bool = False, progress: bool | None = None, jobs: int | None = None, scenes: tuple[str, ...] | None = None
+    fast: bool = False,
+    progress: bool | None = None,
+    jobs: int | None = None,
+    scenes: tuple[str, ...] | None = None,
+    executor=None,
 ) -> dict:
+    """Every run of the study in ``jobs`` processes (default: the cores available), or on ``executor``
+    (e.g. a Dask cluster's ``client.get_executor()``, for sweeps that outgrow one machine)."""
     jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs: must be a positive integer, got {jobs!r}")
     t0 = time.perf_counter()
-    work = tasks(fast, scenes, jobs)
-    rows = _map(run_task, work, jobs, "work-precision", progress)
+    work = tasks(fast, scenes, jobs, executor)
+    rows = _map(run_task, work, jobs, "work-precision", progress, executor)
     for scene in dict.fromkeys(r["scene"] for r in rows):
         sel = [r for r in rows if r["scene"] == scene]
         for r, flag in zip(sel, pareto(sel), strict=True):

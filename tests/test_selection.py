@@ -221,6 +221,17 @@ def test_parallel_sweep_gives_the_serial_rows():
     assert any(r["pareto"] for r in serial)
 
 
+@pytest.mark.slow
+def test_dask_cluster_gives_the_serial_rows():
+    distributed = pytest.importorskip("distributed")
+    keys = ("scene", "element", "n_elements", "integrator", "dt", "error")
+    serial = wp.run(fast=True, jobs=1, scenes=("table2",), progress=False)["rows"]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        with distributed.Client(c) as client:
+            rows = wp.run(fast=True, scenes=("table2",), progress=False, executor=client.get_executor())["rows"]
+    assert [tuple(r[k] for k in keys) for r in serial] == [tuple(r[k] for k in keys) for r in rows]
+
+
 def test_pareto_front():
     rows = [{"error": 1.0, "cpu_s": 1.0}, {"error": 0.5, "cpu_s": 2.0}, {"error": 2.0, "cpu_s": 3.0}]
     rows.append({"error": math.nan, "cpu_s": 0.1})
