@@ -38,6 +38,7 @@ import statistics
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -50,6 +51,7 @@ from .materials import Law, Material
 from .mesh import Beam
 from .model import Model
 
+T = TypeVar("T")
 RIGID_FAMILIES = (("cable5", 1), ("cable", 2))  # (element, coarsest mesh)
 DEFORMABLE_FAMILIES = (("ne_ans", 5), ("ne", 5))
 SPATIAL_FAMILIES = (("ne3d_eas", 5), ("shen", 5))
@@ -121,7 +123,7 @@ class Choice:
 
 def _planar(model: Model) -> Model:
     """A planar copy of a spatial model loaded and supported in the X–Y plane (ValueError if it is not)."""
-    loads = []
+    loads: list = []
     for ld in model.loads:
         if isinstance(ld, (PointForce, Gravity)):
             if abs(ld.value[2]) > 0:
@@ -136,7 +138,7 @@ def _planar(model: Model) -> Model:
     mat = Material(Law.PLANE_STRESS, m.E, m.nu, m.density, m.shear_factor)
     constraints = [c for c in model.constraints if not isinstance(c, Symmetry)]
     beam = Beam("ne", model.beam.length, model.beam.height, model.beam.width, model.beam.n_elements)
-    return Model(beam, mat, constraints, loads)
+    return Model(beam, mat, tuple(constraints), tuple(loads))
 
 
 def from_description(desc: Mapping) -> Model:
@@ -160,16 +162,16 @@ def shear_ratio(model: Model) -> float:
     return m.E * b.height**2 / (4.0 * m.shear_factor * G * b.length**2)
 
 
-def median_cpu(fn: Callable[[], object], repeats: int = 3) -> tuple[float, object]:
+def median_cpu(fn: Callable[[], T], repeats: int = 3) -> tuple[float, T]:
     """Median process time of ``fn`` over ``repeats`` runs (one run if the first takes over 0.1 s) and its
     last result."""
-    times, out = [], None
-    for i in range(max(1, repeats)):
+    t0 = time.process_time()
+    out = fn()
+    times = [time.process_time() - t0]
+    while len(times) < repeats and times[0] <= 0.1:
         t0 = time.process_time()
         out = fn()
         times.append(time.process_time() - t0)
-        if i == 0 and times[0] > 0.1:
-            break
     return statistics.median(times), out
 
 
@@ -243,7 +245,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
     template, families = _families(template, section)
     phi = 0.0 if section == "rigid" else shear_ratio(template)
     candidates: list[Candidate] = []
-    best: tuple[float, Candidate, Estimate, Model] | None = None
+    best: tuple[float, Candidate, Estimate | None, Model] | None = None
     for element, n0, rigid in families:
         model_rel = phi if rigid else 0.0
         if rtol is not None and model_rel >= rtol:

@@ -85,8 +85,8 @@ def _static_error(scene: str, element: str, n: int) -> float:
             sol = ac.solve_static(m, prepared=prepared, lam=k / 10, x0=x, lam0=lam)
             x, lam = sol.x, sol.lam
         d = np.array(sol.tip()["displacement"]) / elastica.L
-        ref = ac.analytic.cantilever_elastica(10.0)
-        return float(math.hypot(d[0] - ref.ux, d[1] - ref.uy) / math.hypot(ref.ux, ref.uy))
+        exact = ac.analytic.cantilever_elastica(10.0)
+        return float(math.hypot(d[0] - exact.ux, d[1] - exact.uy) / math.hypot(exact.ux, exact.uy))
     if scene == "rollup":
         from . import rollup
 
