@@ -21,6 +21,7 @@ from .materials import Law, Material, isotropic, paper_shear_factor, plane_strai
 from .mesh import Beam
 from .model import Model
 from .scene import SceneError, load_scene
+from .selection import choose_model
 from .solution import SolveError, StaticSolution, Status
 from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
 from .solvers.dynamics import (
@@ -87,6 +88,7 @@ __all__ = [
     "Symmetry",
     "Trajectory",
     "analytic",
+    "choose_model",
     "continue_path",
     "element_kernel",
     "get_element",
