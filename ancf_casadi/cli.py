@@ -64,12 +64,51 @@ def cmd_study(args) -> int:
     for name in names:
         if name not in studies:
             return _fail(f"study: unknown study {name!r}; known: all, paper, {', '.join(sorted(studies))}")
+    try:
+        check_out(Path(args.out))
+    except OutError as exc:
+        return _fail(str(exc))
+    code = 0
     for name in names:
         module = importlib.import_module(studies[name])
         results = module.run(fast=args.fast)
         for path in module.save(results, args.out):
             print(path)
-    return 0
+        failed = list(failures(results))
+        expected = getattr(module, "EXPECTED_FAILURES", "")
+        for where, status, detail in failed:
+            tag = " (expected: see the study)" if expected else ""
+            sys.stderr.write(f"ancf-casadi: study {name}: {where}: {status}{'; ' + detail if detail else ''}{tag}\n")
+        if failed and not expected:
+            code = 1
+    return code
+
+
+RUN_KEYS = ("problem", "scene", "case", "element", "n_elements", "integrator", "dt")
+
+
+def failures(results, where: str = "", depth: int = 0):
+    """(where, status, detail) of every run in a study's results that did not converge: any object with a
+    :class:`Status` ``status`` (solutions, paths, trajectories), and records with a ``status`` string."""
+    if depth > 6:
+        return
+    status = getattr(results, "status", None)
+    if isinstance(status, Status):
+        if not status.ok:
+            yield where or "run", status.value, str(getattr(results, "detail", "") or "")
+        return
+    if isinstance(results, dict):
+        st = results.get("status")
+        if isinstance(st, str):
+            if st != Status.CONVERGED.value:
+                ident = ", ".join(f"{k} {results[k]}" for k in RUN_KEYS if k in results)
+                yield ident or where or "run", st, str(results.get("detail", results.get("reason", "")) or "")
+            return
+        for key, value in results.items():
+            yield from failures(value, f"{where}.{key}" if where else str(key), depth + 1)
+    elif isinstance(results, (list, tuple)):
+        for i, value in enumerate(results):
+            yield from failures(value, f"{where}[{i}]", depth + 1)
 
 
 def result_dict(sol: StaticSolution) -> dict:

@@ -113,6 +113,10 @@ def save_trajectories(
     for i, (el, tr) in enumerate(trajectories.items()):
         pos = tr.point_history()
         lbl = ac.get_element(el.split("@")[0]).label if "@" not in el else el
+        if not tr.ok:  # a failed run is shown as such: its curve ends where it stopped
+            lbl += f" ({tr.status.value} at t = {tr.t[-1]:.3g} s)"
+            for ax, k in ((axes[0], 0), (axes[1], 1)):
+                ax.plot(tr.t[-1], pos[-1, k], "x", color=f"C{i}", ms=8)
         axes[0].plot(tr.t, pos[:, 0], color=f"C{i}", label=lbl)
         axes[1].plot(tr.t, pos[:, 1], color=f"C{i}", label=lbl)
     axes[0].set_ylabel("tip x (m)")

@@ -5,6 +5,11 @@ section of a pinned beam (the rotation potential of r_X at X = 0): it bends the 
 centimetres, strains of about 15 %), and the trajectory is hard to converge in time step.  Reproduced as
 stated for Pat–Sh and NE (and the others), 0.5 s, generalized-alpha rho_inf = 0.8, dt = 1e-3; the summary
 gives NE's step and mesh convergence.  The well-posed classic is ``spinup_prescribed``.
+
+NE-ANS (the assumed transverse strain) fails its Newton solve at t = 6 ms at this step: its assumed eps_y,
+sampled at the nodes, does not follow a root bent to a radius of a few centimetres.  That failure is part of
+the result: the figure marks where the run stopped, the summary gives its status, and the command line
+reports it without failing the study.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from . import _dynamics as dyn
 from ._cli import study_main
 
 NAME = "spinup"
+EXPECTED_FAILURES = "NE-ANS cannot follow the root bent by the literal moment (see the module documentation)"
 TITLE = "Spin-up beam under a 50 N m moment at the pinned end (Table 8, Figs. 18-19)"
 COLUMNS = dyn.COLUMNS
 ARGS = (2e8, 0.3, 7800.0)

@@ -37,6 +37,8 @@ from ._cli import study_main
 from ._io import save_figure, write_tables
 
 NAME = "stability"
+# the failed runs are what this study measures: each is a row of the CSV with its reason
+EXPECTED_FAILURES = "the largest stable step is found by running each integrator until it fails"
 TITLE = "Where integrators fail: largest stable step against omega_max (pendulum, spin-up)"
 COLUMNS = ("problem", "element", "integrator", "dt", "h_omega_max", "status", "reason", "energy_drift", "tip_error")
 INTEGRATORS = (
