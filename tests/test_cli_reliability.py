@@ -162,3 +162,42 @@ def test_elements_json_into_a_closed_pipe():
     )
     assert "Traceback" not in proc.stderr, proc.stderr
     assert "BrokenPipe" not in proc.stderr
+
+
+def test_study_failures_are_found_in_any_result_structure():
+    """Studies return nested results; every run that did not converge is found (and only those)."""
+    from types import SimpleNamespace
+
+    from ancf_casadi.cli import failures
+    from ancf_casadi.solution import Status
+
+    ok = SimpleNamespace(status=Status.CONVERGED, detail="")
+    bad = SimpleNamespace(status=Status.NEWTON_FAILED, detail="Newton failed at t = 0.006")
+    results = {
+        "trajectories": {"ne": ok, "ne_ans": bad},
+        "rows": [{"element": "cable", "dt": 0.01, "status": "diverged", "reason": "blow-up"}, {"status": "converged"}],
+    }
+    found = list(failures(results))
+    assert ("trajectories.ne_ans", "newton_failed", "Newton failed at t = 0.006") in found
+    assert ("element cable, dt 0.01", "diverged", "blow-up") in found
+    assert len(found) == 2
+
+
+def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
+    """A study whose run diverges prints it and exits 1 unless the failure is its documented point."""
+    import sys
+    from types import ModuleType, SimpleNamespace
+
+    from ancf_casadi import cli
+    from ancf_casadi.solution import Status
+
+    module = ModuleType("fake_study")
+    module.TITLE = "fake"
+    module.run = lambda fast=False: {"a": SimpleNamespace(status=Status.DIVERGED, detail="at t = 1")}
+    module.save = lambda results, out: []
+    monkeypatch.setitem(sys.modules, "fake_study", module)
+    monkeypatch.setattr(cli, "_studies", lambda: {"fake": "fake_study"})
+    assert cli.main(["study", "fake", "--out", str(tmp_path)]) == 1
+    assert "study fake: a: diverged; at t = 1" in capsys.readouterr().err
+    module.EXPECTED_FAILURES = "the point of the study"
+    assert cli.main(["study", "fake", "--out", str(tmp_path)]) == 0
