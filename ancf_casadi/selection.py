@@ -38,6 +38,7 @@ import statistics
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import partial
 from typing import TypeVar
 
 import numpy as np
@@ -125,19 +126,22 @@ def _planar(model: Model) -> Model:
     """A planar copy of a spatial model loaded and supported in the X–Y plane (ValueError if it is not)."""
     loads: list = []
     for ld in model.loads:
+        if getattr(ld, "value", None) is None:
+            raise ValueError("loads: a load with a time history has no static model to choose")
         if isinstance(ld, (PointForce, Gravity)):
+            assert ld.value is not None
             if abs(ld.value[2]) > 0:
                 raise ValueError("loads: out-of-plane load, the scene needs a spatial element")
             loads.append(replace(ld, value=tuple(ld.value[:2])))
         elif isinstance(ld, PointMoment):
-            v = tuple(np.atleast_1d(ld.value))
+            v = tuple(np.atleast_1d(np.asarray(ld.value, dtype=float)))
             if len(v) == 3 and (v[0] or v[1]):
                 raise ValueError("loads: out-of-plane moment, the scene needs a spatial element")
             loads.append(replace(ld, value=float(v[-1])))
     m = model.material
     mat = Material(Law.PLANE_STRESS, m.E, m.nu, m.density, m.shear_factor, m.measure)
     constraints = [c for c in model.constraints if not isinstance(c, Symmetry)]
-    beam = Beam("ne", model.beam.length, model.beam.height, model.beam.width, model.beam.n_elements)
+    beam = Beam(get_element("ne"), model.beam.length, model.beam.height, model.beam.width, model.beam.n_elements)
     return Model(beam, mat, tuple(constraints), tuple(loads))
 
 
@@ -160,6 +164,11 @@ def shear_ratio(model: Model) -> float:
     m, b = model.material, model.beam
     G = m.E / (2.0 * (1.0 + m.nu))
     return m.E * b.height**2 / (4.0 * m.shear_factor * G * b.length**2)
+
+
+def _on_fresh_copy(qfun: Callable, model: Model):
+    """``qfun`` on a copy of ``model`` whose graphs are not built yet (the cost then includes the build)."""
+    return qfun(replace(model))
 
 
 def median_cpu(fn: Callable[[], T], repeats: int = 3) -> tuple[float, T]:
@@ -237,7 +246,7 @@ def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int
 def _with_element(template: Model, element: str, n: int) -> Model:
     b = template.beam
     threads = 2 if template.beam.dim == 3 else 1
-    return replace(template, beam=Beam(element, b.length, b.height, b.width, n), threads=threads)
+    return replace(template, beam=Beam(get_element(element), b.length, b.height, b.width, n), threads=threads)
 
 
 def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats) -> Choice:
@@ -256,7 +265,7 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
         element_kernel(el, Law.ISOTROPIC if el.dim == 3 else Law.PLANE_STRESS)  # built once, not a candidate's cost
         while n <= max_elements:
             m = _with_element(template, element, n)
-            cpu, value = median_cpu(lambda m=m: qfun(replace(m)), repeats)
+            cpu, value = median_cpu(partial(_on_fresh_copy, qfun, m), repeats)
             meshes.append(n)
             values.append(np.asarray(value, dtype=float))
             est = None
@@ -316,7 +325,7 @@ def step_candidates(model: Model, integrator, t_end: float, dt: float, tol, rtol
     cpu_c, coarse = median_cpu(lambda: run(dt), repeats)
     h = dt
     while h / 2 >= min_dt * (1 - 1e-9):
-        cpu_f, fine = median_cpu(lambda h=h: run(h / 2), repeats)
+        cpu_f, fine = median_cpu(partial(run, h / 2), repeats)
         if not (coarse.ok and fine.ok):
             yield Candidate(model.beam.element.name, model.beam.n_elements, integrator.name, h / 2, math.inf,
                             cpu_f, False), None  # fmt: skip

@@ -164,7 +164,7 @@ class PreparedIpopt:
         if options.record_history:
             self.recorder = _Recorder("ipopt_history", model.n_free, 4)
             opts["iteration_callback"] = self.recorder
-        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)
+        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)  # type: ignore[dict-item,arg-type]
 
     def _norm(self, r) -> float:
         return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
