@@ -75,3 +75,22 @@ def test_moments_that_do_no_work_on_the_cable_are_rejected():
     with pytest.raises(ValueError, match="^value: element 'cable3d' has no section gradients"):
         ac.Model(beam, ac.isotropic(E, 0.0), [CLAMP], [ac.PointMoment(L, (0.0, 1.0, 0.0))])
     ac.Model(beam, ac.isotropic(E, 0.0), [CLAMP], [ac.PointMoment(L, (0.0, 0.0, 1.0))])  # M_z applies
+
+
+def test_largest_strain_of_the_spatial_cable_is_the_planar_one():
+    """The result sanity (largest strain) once assumed a planar cable and failed on cable3d."""
+
+    def solve(element: str, force, moment):
+        el = ac.get_element(element)
+        model = ac.Model(
+            ac.Beam(el, L, H, W, 4),
+            ac.Material("isotropic" if el.dim == 3 else "plane_stress", E, 0.0),
+            [CLAMP],
+            [ac.PointForce(L, force), ac.PointMoment(L, moment)],
+        )
+        return ac.solve_static(model, ac.Newton())
+
+    planar = solve("cable", (0.5 * EI, -2.0 * EI), 1.0 * EI)
+    spatial = solve("cable3d", (0.5 * EI, -2.0 * EI, 0.0), (0.0, 0.0, 1.0 * EI))
+    assert planar.max_strain > 1e-3
+    assert spatial.max_strain == pytest.approx(planar.max_strain, rel=1e-9)

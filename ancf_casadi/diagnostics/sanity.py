@@ -58,11 +58,15 @@ def _element_strain(element) -> ca.Function:
     if not element.has_section:
         for xi in sorted({float(p[0]) for p in pts}):
             f = PointField(element, u, xi, 0.0, 0.0, geom)
-            r_x = ca.vertcat(1, 0) + f.derivative(1, 0, 0)
+            e_x = ca.DM.zeros(element.dim)
+            e_x[0] = 1
+            r_x = e_x + f.derivative(1, 0, 0)
             r_xx = f.derivative(2, 0, 0)
             n2 = ca.dot(r_x, r_x)
             eps = 0.5 * (n2 - 1)
-            kappa = (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) / (n2 * ca.sqrt(n2))
+            # |r' x r''| / |r'|^3, planar or spatial
+            cross = r_x[0] * r_xx[1] - r_x[1] * r_xx[0] if element.dim == 2 else ca.norm_2(ca.cross(r_x, r_xx))
+            kappa = cross / (n2 * ca.sqrt(n2))
             values += [ca.fabs(eps) + ca.fabs(kappa) * geom[1] / 2]
     else:
         dim = element.dim
