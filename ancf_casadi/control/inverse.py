@@ -1,0 +1,320 @@
+"""Inverse statics: material and load parameters from measured displacements of points of the beam.
+
+Least squares on the measured displacements with the static residual as equality constraint: the unknowns
+are the free displacements ``x`` and the parameters (IPOPT, exact Hessian of the Lagrangian).  ``E`` is
+optimised as ``log(E / E_model)``, forces in units of ``E I / L^2``, positions in units of the beam length,
+and the residual rows carry the statics' scaling, so that a guess 10x too low or too high is as easy as a
+good one.  The start is the equilibrium at the guess (a forward Newton solve with load stepping), so the
+constraints hold from the first iterate.  The confidence of the estimate is the Gauss–Newton covariance
+``sigma^2 (J^T J)^-1`` with ``J`` the sensitivity of the measured displacements to the parameters at the
+estimate (``dx/dtheta = -K^-1 dR/dtheta``).
+
+The shear factor ``k_s`` stays at the model's value when ``nu`` is identified.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ._model import ForceBasis, ModelCalls, observe
+
+MATERIAL_PARAMS = ("E", "nu", "lam")
+
+
+@dataclass(frozen=True)
+class IpoptOptions:
+    """IPOPT settings of the inverse problems (exact Hessian)."""
+
+    tol: float = 1e-12
+    max_iter: int = 200
+    print_level: int = 0
+    linear_solver: str = "mumps"
+
+    def __post_init__(self) -> None:
+        if not (self.tol > 0):
+            raise ValueError(f"tol: must be positive, got {self.tol}")
+        if self.max_iter < 1:
+            raise ValueError(f"max_iter: must be >= 1, got {self.max_iter}")
+
+    def nlpsol_options(self) -> dict:
+        return {
+            "print_time": False,
+            "ipopt.tol": self.tol,
+            "ipopt.acceptable_iter": 0,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.print_level": self.print_level,
+            "ipopt.linear_solver": self.linear_solver,
+            "ipopt.sb": "yes",
+            "expand": True,
+        }
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """An identified parameter set.  ``std`` is the Gauss–Newton standard deviation (nan without a noise
+    level); ``w`` and ``lam_g`` are the NLP's solution and multipliers (a warm start)."""
+
+    values: dict[str, float]
+    std: dict[str, float]
+    covariance: np.ndarray
+    x: np.ndarray
+    success: bool
+    return_status: str
+    iterations: int  # IPOPT iterations of the full-space solve
+    approach_iterations: int  # Gauss–Newton steps of the approach
+    n_variables: int
+    n_constraints: int
+    build_s: float
+    init_s: float
+    solve_s: float
+    misfit_rms: float
+    w: np.ndarray = field(repr=False)
+    lam_g: np.ndarray = field(repr=False)
+
+
+class Identification:
+    """Identify ``unknowns`` (any of ``"E"``, ``"nu"``, ``"lam"`` — the factor on the model's own loads —
+    and, with ``forces``, every force component of that basis) from the displacements of the centreline
+    points ``points`` (components ``components``, default all).  ``noise_std`` (m) is the standard deviation
+    of the measurement noise: it weights the misfit and gives the confidence.  The NLP is built once; every
+    :meth:`solve` and the exported :meth:`to_function` reuse it."""
+
+    def __init__(
+        self,
+        model,
+        points: Sequence[float],
+        unknowns: Sequence[str] = ("E",),
+        forces: ForceBasis | None = None,
+        components: Sequence[int] | None = None,
+        noise_std: float | None = None,
+        options: IpoptOptions | None = None,
+    ):
+        unknowns = tuple(unknowns)
+        for u in unknowns:
+            if u not in MATERIAL_PARAMS:
+                raise ValueError(f"unknowns: unknown parameter {u!r}; known: {', '.join(MATERIAL_PARAMS)}")
+        if len(set(unknowns)) != len(unknowns):
+            raise ValueError(f"unknowns: listed twice in {unknowns}")
+        if noise_std is not None and not (noise_std > 0 and math.isfinite(noise_std)):
+            raise ValueError(f"noise_std: must be a positive number (m), got {noise_std}")
+        if forces is not None and forces.matrix.shape[0] != model.n_free:
+            raise ValueError("forces: the basis was built for another model")
+        if not unknowns and forces is None:
+            raise ValueError("unknowns: nothing to identify")
+        self.model, self.options = model, options or IpoptOptions()
+        self.obs = observe(model, points, components)
+        self.forces = forces
+        self.names = unknowns + (forces.labels if forces is not None else ())
+        self.noise_std = noise_std
+        self.calls = ModelCalls(model)
+        t0 = time.perf_counter()
+        self._build()
+        self.build_s = time.perf_counter() - t0
+
+    # ---- parameters: scaled psi <-> physical theta -------------------------------------------------
+    def _physical(self, psi):
+        """(lam, mat, f_ext) for scaled unknowns ``psi`` (an MX or a numpy vector)."""
+        m = self.model.material
+        E, nu, lam = m.E, m.nu, 1.0
+        k = 0
+        for name in self.names[: len(self.names) - (self.forces.n if self.forces else 0)]:
+            if name == "E":
+                E = m.E * np.exp(psi[k]) if not isinstance(psi, ca.MX) else m.E * ca.exp(psi[k])
+            elif name == "nu":
+                nu = psi[k]
+            else:
+                lam = psi[k]
+            k += 1
+        f_ext = 0.0
+        if self.forces is not None:
+            u = psi[k:] * self.calls.force_scale
+            f_ext = ca.DM(self.forces.matrix) @ u if isinstance(psi, ca.MX) else self.forces.matrix @ u
+        mat = ca.vertcat(E, nu, m.shear_factor) if isinstance(psi, ca.MX) else [E, nu, m.shear_factor]
+        return lam, mat, f_ext
+
+    def _theta(self, psi: np.ndarray) -> dict[str, float]:
+        m = self.model.material
+        out = {}
+        for k, name in enumerate(self.names):
+            if name == "E":
+                out[name] = float(m.E * math.exp(psi[k]))
+            elif name in ("nu", "lam"):
+                out[name] = float(psi[k])
+            else:
+                out[name] = float(psi[k] * self.calls.force_scale)
+        return out
+
+    def _psi(self, guess: Mapping[str, float]) -> np.ndarray:
+        m = self.model.material
+        psi = []
+        for name in self.names:
+            default = {"E": m.E, "nu": m.nu, "lam": 1.0}.get(name, 0.0)
+            v = float(guess.get(name, default))
+            if name == "E":
+                if not v > 0:
+                    raise ValueError(f"guess: E must be positive, got {v}")
+                psi.append(math.log(v / m.E))
+            elif name == "nu":
+                psi.append(v)
+            elif name == "lam":
+                psi.append(v)
+            else:
+                psi.append(v / self.calls.force_scale)
+        for name in guess:
+            if name not in self.names:
+                raise ValueError(f"guess: {name!r} is not an unknown of this problem ({', '.join(self.names)})")
+        return np.array(psi)
+
+    # ---- the NLP -----------------------------------------------------------------------------------
+    def _build(self) -> None:
+        c, n = self.calls, self.model.n_free
+        n_t = len(self.names)
+        z, psi = ca.MX.sym("z", n), ca.MX.sym("psi", n_t)
+        w = ca.vertcat(z, psi)
+        y = ca.MX.sym("y", self.obs.n)
+        x = ca.DM(c.d) * z
+        lam, mat, f_ext = self._physical(psi)
+        sigma = self.model.beam.length  # a uniform weight: the noise level does not move the minimum
+        r = (self.obs(x) - y) / sigma
+        f = 0.5 * ca.sumsqr(r) / self.obs.n
+        g = c.s * ca.DM(c.d) * c.residual(x, lam, mat, f_ext)
+        self.solver = ca.nlpsol("identify", "ipopt", {"x": w, "p": y, "f": f, "g": g}, self.options.nlpsol_options())
+        lb, ub = -np.inf * np.ones(n + n_t), np.inf * np.ones(n + n_t)
+        for k, name in enumerate(self.names):
+            if name == "E":
+                lb[n + k], ub[n + k] = -math.log(1e4), math.log(1e4)
+            elif name == "nu":
+                lb[n + k], ub[n + k] = -0.9, 0.49
+        self.lbw, self.ubw = lb, ub
+        # Gauss–Newton sensitivity of the measurements to the scaled unknowns
+        J_psi = -ca.DM(self.obs.H) @ ca.solve(
+            c.tangent(x, lam, mat), ca.jacobian(c.residual(x, lam, mat, f_ext), psi), "csparse"
+        )
+        self.sensitivity = ca.Function("identify_sensitivity", [z, psi], [J_psi])
+
+    def forward(self, values: Mapping[str, float], x0=None) -> tuple[np.ndarray, bool]:
+        """Equilibrium at the parameter values ``values`` (unknowns not given: the model's)."""
+        lam, mat, f_ext = self._physical(self._psi(values))
+        return self.calls.equilibrium(lam, mat, f_ext, x0=x0)
+
+    def measure(self, x) -> np.ndarray:
+        """The measured displacements of configuration ``x``."""
+        return self.obs(np.asarray(x, dtype=float))
+
+    def solve(self, data, guess: Mapping[str, float] | None = None) -> Estimate:
+        """The estimate from measurements ``data`` (``n`` displacements, point-major), starting at ``guess``.
+
+        Two phases.  The approach: damped Gauss–Newton on the parameters alone, each step bounded and
+        followed by a Newton solve of the equilibrium warm-started from the last one, so the configuration
+        follows the stable branch from the guess (the full-space problem started far away ends on other
+        solutions of R = 0).  The polish: the full-space NLP (unknowns x and parameters, the residual as
+        constraint) from there, to IPOPT's tolerance."""
+        data = np.asarray(data, dtype=float).ravel()
+        if data.size != self.obs.n or not np.all(np.isfinite(data)):
+            raise ValueError(f"data: needs {self.obs.n} finite displacements, got {data.size}")
+        psi = self._psi(guess or {})
+        t0 = time.perf_counter()
+        x, ok = self.forward(guess or {})
+        if not ok:
+            raise ValueError("guess: no equilibrium found at the guessed parameters")
+        x, psi, approach_iters = self._approach(data, x, psi)
+        init_s = time.perf_counter() - t0
+        w0 = np.concatenate([x / self.calls.d, psi])
+        t0 = time.perf_counter()
+        out = self.solver(x0=w0, p=data, lbg=0, ubg=0, lbx=self.lbw, ubx=self.ubw)
+        solve_s = time.perf_counter() - t0
+        stats = dict(self.solver.stats())
+        if stats.get("success", False) and not self._stable(np.asarray(out["x"]).ravel()):
+            stats["success"], stats["return_status"] = False, "unstable equilibrium"
+        return self._estimate(out, stats, data, init_s, solve_s, approach_iters)
+
+    def _approach(self, data, x, psi, max_iter: int = 60, max_step: float = 0.5, tol: float = 1e-4):
+        """Damped Gauss–Newton on the scaled parameters along the stable branch; returns (x, psi, iterations)."""
+        def misfit(xv):
+            return float(np.sum((self.measure(xv) - data) ** 2))
+
+        f, mu = misfit(x), 1e-8
+        for it in range(1, max_iter + 1):
+            J = np.array(self.sensitivity(x / self.calls.d, psi))
+            r = self.measure(x) - data
+            A = J.T @ J
+            step = np.linalg.solve(A + mu * np.diag(np.diag(A) + 1e-300), -J.T @ r)
+            if np.max(np.abs(step)) > max_step:
+                step *= max_step / np.max(np.abs(step))
+            psi_t = np.clip(psi + step, self.lbw[self.model.n_free :], self.ubw[self.model.n_free :])
+            lam, mat, f_ext = self._physical(psi_t)
+            xt = self.calls._newton_solve(x, lam, mat, f_ext, 1e-11, 30)
+            if xt is None or misfit(xt) > f or not self.calls.min_eig(xt, lam, mat) > 0:
+                mu *= 10
+                if mu > 1e8:
+                    break
+                continue
+            x, psi, f, mu = xt, psi_t, misfit(xt), max(mu / 10, 1e-8)
+            if np.max(np.abs(step)) < tol:
+                break
+        return x, psi, it
+
+    def _stable(self, w: np.ndarray) -> bool:
+        n = self.model.n_free
+        lam, mat, _ = self._physical(w[n:])
+        return self.calls.min_eig(self.calls.d * w[:n], lam, mat) > 0
+
+    def _estimate(self, out, stats, data, init_s, solve_s, approach_iters) -> Estimate:
+        n = self.model.n_free
+        w = np.asarray(out["x"]).ravel()
+        x, psi = self.calls.d * w[:n], w[n:]
+        values = self._theta(psi)
+        J = np.array(self.sensitivity(w[:n], psi))
+        sigma = self.noise_std if self.noise_std is not None else float("nan")
+        try:
+            cov_psi = sigma**2 * np.linalg.inv(J.T @ J)
+        except np.linalg.LinAlgError:
+            cov_psi = np.full((psi.size, psi.size), np.inf)
+        # to physical units: d theta / d psi is diagonal
+        jac = np.array(
+            [values[nm] if nm == "E" else (self.calls.force_scale if nm not in ("nu", "lam") else 1.0) for nm in self.names]
+        )
+        cov = cov_psi * np.outer(jac, jac)
+        std = {nm: float(math.sqrt(cov[k, k])) if cov[k, k] >= 0 else float("nan") for k, nm in enumerate(self.names)}
+        misfit = self.measure(x) - data
+        return Estimate(
+            values=values,
+            std=std,
+            covariance=cov,
+            x=x,
+            success=bool(stats.get("success", False)),
+            return_status=str(stats.get("return_status", "")),
+            iterations=int(stats.get("iter_count", 0)),
+            approach_iterations=approach_iters,
+            n_variables=int(w.size),
+            n_constraints=n,
+            build_s=self.build_s,
+            init_s=init_s,
+            solve_s=solve_s,
+            misfit_rms=float(np.sqrt(np.mean(misfit**2))),
+            w=w,
+            lam_g=np.asarray(out["lam_g"]).ravel(),
+        )
+
+    def to_function(self, start: Estimate) -> ca.Function:
+        """A casadi Function ``y -> theta`` (the unknowns in :attr:`names` order, physical units): the NLP
+        re-solved for new measurements ``y``, warm-started from ``start``."""
+        y = ca.MX.sym("y", self.obs.n)
+        out = self.solver(x0=ca.DM(start.w), lam_g0=ca.DM(start.lam_g), p=y, lbg=0, ubg=0, lbx=self.lbw, ubx=self.ubw)
+        psi = out["x"][self.model.n_free :]
+        theta = []
+        m = self.model.material
+        for k, name in enumerate(self.names):
+            if name == "E":
+                theta.append(m.E * ca.exp(psi[k]))
+            elif name in ("nu", "lam"):
+                theta.append(psi[k])
+            else:
+                theta.append(psi[k] * self.calls.force_scale)
+        return ca.Function("identify", [y], [ca.vertcat(*theta)], ["y"], ["theta"])
