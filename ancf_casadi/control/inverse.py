@@ -31,7 +31,7 @@ MATERIAL_PARAMS = ("E", "nu", "lam")
 class IpoptOptions:
     """IPOPT settings of the inverse problems (exact Hessian)."""
 
-    tol: float = 1e-12
+    tol: float = 1e-10
     max_iter: int = 200
     print_level: int = 0
     linear_solver: str = "mumps"
@@ -180,7 +180,7 @@ class Identification:
         y = ca.MX.sym("y", self.obs.n)
         x = ca.DM(c.d) * z
         lam, mat, f_ext = self._physical(psi)
-        sigma = self.model.beam.length  # a uniform weight: the noise level does not move the minimum
+        sigma = 1e-3 * self.model.beam.length  # a uniform weight: the noise level does not move the minimum
         r = (self.obs(x) - y) / sigma
         f = 0.5 * ca.sumsqr(r) / self.obs.n
         g = c.s * ca.DM(c.d) * c.residual(x, lam, mat, f_ext)
