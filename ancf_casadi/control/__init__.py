@@ -6,6 +6,7 @@
 
 from ._model import ForceBasis, ModelCalls, Observation, observe, point_forces
 from .inverse import Estimate, Identification, IpoptOptions
+from .shape import ShapeControl, ShapeResult, forward_check
 
 __all__ = [
     "Estimate",
@@ -15,5 +16,8 @@ __all__ = [
     "ModelCalls",
     "Observation",
     "observe",
+    "ShapeControl",
+    "ShapeResult",
+    "forward_check",
     "point_forces",
 ]

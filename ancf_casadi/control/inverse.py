@@ -236,11 +236,13 @@ class Identification:
 
     def _approach(self, data, x, psi, max_iter: int = 60, max_step: float = 0.5, tol: float = 1e-4):
         """Damped Gauss–Newton on the scaled parameters along the stable branch; returns (x, psi, iterations)."""
+
         def misfit(xv):
             return float(np.sum((self.measure(xv) - data) ** 2))
 
-        f, mu = misfit(x), 1e-8
-        for it in range(1, max_iter + 1):
+        f, mu, it = misfit(x), 1e-8, 0
+        while it < max_iter:
+            it += 1
             J = np.array(self.sensitivity(x / self.calls.d, psi))
             r = self.measure(x) - data
             A = J.T @ J
@@ -277,9 +279,8 @@ class Identification:
         except np.linalg.LinAlgError:
             cov_psi = np.full((psi.size, psi.size), np.inf)
         # to physical units: d theta / d psi is diagonal
-        jac = np.array(
-            [values[nm] if nm == "E" else (self.calls.force_scale if nm not in ("nu", "lam") else 1.0) for nm in self.names]
-        )
+        unit = {"nu": 1.0, "lam": 1.0}
+        jac = np.array([values[nm] if nm == "E" else unit.get(nm, self.calls.force_scale) for nm in self.names])
         cov = cov_psi * np.outer(jac, jac)
         std = {nm: float(math.sqrt(cov[k, k])) if cov[k, k] >= 0 else float("nan") for k, nm in enumerate(self.names)}
         misfit = self.measure(x) - data
