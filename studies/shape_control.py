@@ -1,0 +1,177 @@
+"""Shape control: three point forces along a cantilever (at L/3, 2L/3 and L) that put its tip on a target
+with the least sum of squared forces, planar (NE, the Table 2 beam) and spatial (Om–Sh 3D, the same beam).
+
+Each case is solved twice: from the straight reference with zero forces (the naive start) and with the
+penalty continuation of :class:`ancf_casadi.control.ShapeControl` (the default).  Every optimum reports the
+lowest eigenvalue of the scaled tangent (``stable`` = it is positive) and is checked by the forward solve
+``solve_static`` from the reference under the optimal forces (``forward_max_diff``: the largest difference
+of the nodal coordinates, m).  ``shape_control.csv`` has one row per case and start;
+``shape_control_shapes.csv`` the deformed centrelines (``case,start,X,x,y,z``).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import ancf_casadi as ac
+from ancf_casadi.control import IpoptOptions, ShapeControl, forward_check, point_forces
+
+from ._cli import study_main
+from ._io import save_figure, write_csv, write_tables
+
+NAME = "shape_control"
+TITLE = "Shape control: three point forces that put a cantilever's tip on a target with least effort"
+AT = (1.0 / 3.0, 2.0 / 3.0, 1.0)
+CASES = {  # name: (element, law, elements (full, fast), target, expand)
+    "planar": ("ne", ac.plane_stress, (8, 4), (0.75, -0.6), True),
+    "spatial": ("omsh3d", ac.isotropic, (4, 2), (0.75, -0.45, 0.4), True),
+}
+COLUMNS = (
+    "case",
+    "start",
+    "element",
+    "n_elements",
+    "target_x",
+    "target_y",
+    "target_z",
+    "tip_x",
+    "tip_y",
+    "tip_z",
+    "target_error",
+    "forces_N",
+    "effort_N2",
+    "min_eig",
+    "stable",
+    "forward_converged",
+    "forward_max_diff",
+    "success",
+    "iterations",
+    "solves",
+    "build_s",
+    "solve_s",
+    "n_variables",
+    "n_constraints",
+    "status",
+)
+
+
+def _model(element: str, law, n: int) -> ac.Model:
+    beam = ac.Beam(element, 1.0, 0.01, 0.01, n)
+    return ac.Model(beam, law(2e11, 0.3, shear_factor=ac.paper_shear_factor(0.3)), [ac.Clamp(0.0)], [])
+
+
+def run(fast: bool = False, progress: bool | None = None) -> dict:
+    t_all = time.perf_counter()
+    rows, shapes, export = [], [], {}
+    for case, (element, law, meshes, target, expand) in CASES.items():
+        n = meshes[1] if fast else meshes[0]
+        model = _model(element, law, n)
+        forces = point_forces(model, AT)
+        sc = ShapeControl(model, forces, (1.0,), IpoptOptions(expand=expand))
+        for start in ("reference", "penalty"):
+            res = sc.solve(target, start=start)
+            diff, converged = forward_check(model, forces, res)
+            t3 = np.zeros(3)
+            t3[: len(target)] = target
+            tip = np.zeros(3)
+            tip[: len(target)] = res.positions
+            rows.append(
+                {
+                    "case": case,
+                    "start": start,
+                    "element": element,
+                    "n_elements": n,
+                    "target_x": t3[0],
+                    "target_y": t3[1],
+                    "target_z": t3[2],
+                    "tip_x": tip[0],
+                    "tip_y": tip[1],
+                    "tip_z": tip[2],
+                    "target_error": res.target_error,
+                    "forces_N": " ".join(f"{u:.6g}" for u in res.u),
+                    "effort_N2": res.effort,
+                    "min_eig": res.min_eig,
+                    "stable": res.stable,
+                    "forward_converged": converged,
+                    "forward_max_diff": diff,
+                    "success": res.success,
+                    "iterations": res.iterations,
+                    "solves": res.solves,
+                    "build_s": res.build_s,
+                    "solve_s": res.solve_s,
+                    "n_variables": res.n_variables,
+                    "n_constraints": res.n_constraints,
+                    "status": res.return_status,
+                }
+            )
+            q = model.full(res.x)
+            for X in np.linspace(0.0, 1.0, 41):
+                p = np.zeros(3)
+                p[: model.beam.dim] = model.point(q, X)[0]
+                shapes.append({"case": case, "start": start, "X": X, "x": p[0], "y": p[1], "z": p[2]})
+            if start == "penalty":
+                # the exported Function, re-solved for a nearby target
+                fn = sc.to_function(res)
+                near = np.asarray(target) + 0.02
+                t0 = time.perf_counter()
+                u_near = np.asarray(fn(near)).ravel()
+                export[case] = {
+                    "target": near.tolist(),
+                    "forces_N": u_near.tolist(),
+                    "solve_s": time.perf_counter() - t0,
+                }
+    return {"rows": rows, "shapes": shapes, "export": export, "total_s": time.perf_counter() - t_all}
+
+
+def save(results: dict, out_dir: Path) -> list[Path]:
+    out_dir = Path(out_dir)
+    summary = {"cases": results["rows"], "export": results["export"], "total_s": results["total_s"]}
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, summary)
+    paths.append(write_csv(out_dir / f"{NAME}_shapes.csv", results["shapes"], ("case", "start", "X", "x", "y", "z")))
+    paths.append(_plot(results, out_dir / f"{NAME}.png"))
+    return paths
+
+
+def _plot(results: dict, path: Path) -> Path:
+    from ancf_casadi.plotting import pyplot
+
+    plt = pyplot()
+    fig = plt.figure(figsize=(12, 5))
+    styles = {"reference": ("C3", "--", "from the reference"), "penalty": ("C0", "-", "penalty continuation")}
+    for k, case in enumerate(CASES):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d" if case == "spatial" else None)
+        ref = np.linspace(0.0, 1.0, 2)
+        if case == "spatial":
+            ax.plot(ref, 0 * ref, 0 * ref, "k:", label="reference")
+        else:
+            ax.plot(ref, 0 * ref, "k:", label="reference")
+        for row in (r for r in results["rows"] if r["case"] == case):
+            color, ls, label = styles[row["start"]]
+            pts = [s for s in results["shapes"] if s["case"] == case and s["start"] == row["start"]]
+            xs, ys, zs = (np.array([p[c] for p in pts]) for c in "xyz")
+            flag = "stable" if row["stable"] else "UNSTABLE"
+            fwd = "forward solve reaches it" if row["forward_max_diff"] < 1e-6 else "forward solve does not reach it"
+            label = f"{label}: |F| = {np.sqrt(row['effort_N2']):.0f} N, {flag}, {fwd}"
+            if case == "spatial":
+                ax.plot(xs, ys, zs, color=color, ls=ls, label=label)
+            else:
+                ax.plot(xs, ys, color=color, ls=ls, label=label)
+        row = next(r for r in results["rows"] if r["case"] == case)
+        if case == "spatial":
+            ax.scatter([row["target_x"]], [row["target_y"]], [row["target_z"]], color="k", marker="*", s=120)
+            ax.set_zlabel("z (m)")
+        else:
+            ax.plot([row["target_x"]], [row["target_y"]], "k*", ms=12, label="target")
+            ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"{case}: {row['element']}, {row['n_elements']} elements, forces at L/3, 2L/3, L", fontsize=9)
+        ax.legend(fontsize=6.5, loc="lower left")
+    return save_figure(fig, path)
+
+
+if __name__ == "__main__":
+    raise SystemExit(study_main(__import__(__name__)))
