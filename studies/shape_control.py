@@ -1,5 +1,6 @@
 """Shape control: three point forces along a cantilever (at L/3, 2L/3 and L) that put its tip on a target
-with the least sum of squared forces, planar (NE, the Table 2 beam) and spatial (Om–Sh 3D, the same beam).
+with the least sum of squared forces, planar (Euler–Bernoulli cable, the Table 2 beam) and spatial (Om–Sh 3D,
+the same beam, nu = 0).
 
 Each case is solved twice: from the straight reference with zero forces (the naive start) and with the
 penalty continuation of :class:`ancf_casadi.control.ShapeControl` (the default).  Every optimum reports the
@@ -17,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi.control import IpoptOptions, ShapeControl, forward_check, point_forces
+from ancf_casadi.control import ShapeControl, forward_check, point_forces
 
 from ._cli import study_main
 from ._io import save_figure, write_csv, write_tables
@@ -25,9 +26,10 @@ from ._io import save_figure, write_csv, write_tables
 NAME = "shape_control"
 TITLE = "Shape control: three point forces that put a cantilever's tip on a target with least effort"
 AT = (1.0 / 3.0, 2.0 / 3.0, 1.0)
-CASES = {  # name: (element, law, elements (full, fast), target, expand)
-    "planar": ("ne", ac.plane_stress, (8, 4), (0.75, -0.6), True),
-    "spatial": ("omsh3d", ac.isotropic, (4, 2), (0.75, -0.45, 0.4), True),
+CASES = {  # name: (element, law, nu, elements (full, fast), target)
+    "planar": ("cable", ac.plane_stress, 0.3, (8, 6), (0.75, -0.6)),
+    # nu = 0: Om–Sh 3D has constant section strains and locks in Poisson bending otherwise
+    "spatial": ("omsh3d", ac.isotropic, 0.0, (4, 4), (0.9, -0.3, 0.25)),
 }
 COLUMNS = (
     "case",
@@ -58,19 +60,19 @@ COLUMNS = (
 )
 
 
-def _model(element: str, law, n: int) -> ac.Model:
+def _model(element: str, law, nu: float, n: int) -> ac.Model:
     beam = ac.Beam(element, 1.0, 0.01, 0.01, n)
-    return ac.Model(beam, law(2e11, 0.3, shear_factor=ac.paper_shear_factor(0.3)), [ac.Clamp(0.0)], [])
+    return ac.Model(beam, law(2e11, nu, shear_factor=ac.paper_shear_factor(nu)), [ac.Clamp(0.0)], [])
 
 
 def run(fast: bool = False, progress: bool | None = None) -> dict:
     t_all = time.perf_counter()
     rows, shapes, export = [], [], {}
-    for case, (element, law, meshes, target, expand) in CASES.items():
+    for case, (element, law, nu, meshes, target) in CASES.items():
         n = meshes[1] if fast else meshes[0]
-        model = _model(element, law, n)
+        model = _model(element, law, nu, n)
         forces = point_forces(model, AT)
-        sc = ShapeControl(model, forces, (1.0,), IpoptOptions(expand=expand))
+        sc = ShapeControl(model, forces, (1.0,))
         for start in ("reference", "penalty"):
             res = sc.solve(target, start=start)
             diff, converged = forward_check(model, forces, res)

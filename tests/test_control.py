@@ -149,8 +149,8 @@ def test_observation_and_force_basis_match_the_model(thick, rng):
 
 @pytest.fixture(scope="module")
 def planar_shape():
-    beam = ac.Beam("ne", 1.0, 0.01, 0.01, 4)
-    model = ac.Model(beam, ac.plane_stress(2e11, 0.3, shear_factor=ac.paper_shear_factor(0.3)), [ac.Clamp(0.0)])
+    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 6)
+    model = ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)])
     forces = point_forces(model, (1 / 3, 2 / 3, 1.0))
     return model, forces, ShapeControl(model, forces, (1.0,))
 
@@ -176,13 +176,17 @@ def test_shape_control_beats_a_single_tip_force(planar_shape):
     assert res.effort < tip_force**2
 
 
-def test_naive_start_is_flagged_when_it_ends_unstable(planar_shape):
+def test_naive_start_ends_on_a_flagged_unstable_optimum(planar_shape):
+    """From the straight reference the same target ends on an unstable equilibrium with about ten times
+    the force, which the forward solve does not reach: flagged."""
     model, forces, sc = planar_shape
+    good = sc.solve((0.75, -0.6))
     res = sc.solve((0.75, -0.6), start="reference")
-    diff, _ = forward_check(model, forces, res)
-    assert res.stable == (res.min_eig > 0)
-    if not res.stable:  # an unstable optimum cannot be the forward solve's end point
-        assert diff > 1e-3
+    assert res.success and res.target_error < 1e-9
+    assert res.min_eig < 0 and not res.stable
+    assert res.effort > 10 * good.effort
+    diff, converged = forward_check(model, forces, res)
+    assert converged and diff > 0.1
 
 
 def test_shape_control_export_and_input_checks(planar_shape):
@@ -201,18 +205,19 @@ def test_shape_control_export_and_input_checks(planar_shape):
 
 
 def test_spatial_shape_control():
-    beam = ac.Beam("omsh3d", 1.0, 0.01, 0.01, 2)
-    model = ac.Model(beam, ac.isotropic(2e11, 0.3), [ac.Clamp(0.0)])
+    beam = ac.Beam("omsh3d", 1.0, 0.01, 0.01, 4)
+    model = ac.Model(beam, ac.isotropic(2e11, 0.0), [ac.Clamp(0.0)])
     forces = point_forces(model, (1 / 3, 2 / 3, 1.0))
     assert forces.n == 9
     sc = ShapeControl(model, forces, (1.0,))
-    res = sc.solve((0.8, -0.4, 0.35))
+    res = sc.solve((0.9, -0.3, 0.25))
     assert res.success and res.target_error < 1e-9
     diff, converged = forward_check(model, forces, res)
-    assert res.stable == (diff < 1e-8) or not converged
-    assert res.stable and diff < 1e-8
+    assert converged and res.stable and diff < 1e-8
+    assert abs(res.positions[2] - 0.25) < 1e-9  # out of the plane
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["identify", "shape_control"])
 def test_control_studies_fast(name, tmp_path):
     import importlib
