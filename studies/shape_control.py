@@ -7,7 +7,8 @@ penalty continuation of :class:`ancf_casadi.control.ShapeControl` (the default).
 lowest eigenvalue of the scaled tangent (``stable`` = it is positive) and is checked by the forward solve
 ``solve_static`` from the reference under the optimal forces (``forward_max_diff``: the largest difference
 of the nodal coordinates, m).  ``shape_control.csv`` has one row per case and start;
-``shape_control_shapes.csv`` the deformed centrelines (``case,start,X,x,y,z``).
+``shape_control_shapes.csv`` the deformed centrelines of the first target of each case
+(``case,start,X,x,y,z``).
 """
 
 from __future__ import annotations
@@ -26,13 +27,21 @@ from ._io import save_figure, write_csv, write_tables
 NAME = "shape_control"
 TITLE = "Shape control: three point forces that put a cantilever's tip on a target with least effort"
 AT = (1.0 / 3.0, 2.0 / 3.0, 1.0)
-CASES = {  # name: (element, law, nu, elements (full, fast), target)
-    "planar": ("cable", ac.plane_stress, 0.3, (8, 6), (0.75, -0.6)),
+CASES = {  # name: (element, law, nu, elements (full, fast), targets; the first is plotted)
+    # the tip positions (rounded to 1 mm) of the cable under a tip force of 500, 100, 300 and 800 N
+    "planar": (
+        "cable",
+        ac.plane_stress,
+        0.3,
+        (8, 6),
+        ((0.746, -0.602), (0.978, -0.192), (0.861, -0.462), (0.624, -0.704)),
+    ),
     # nu = 0: Om–Sh 3D has constant section strains and locks in Poisson bending otherwise
-    "spatial": ("omsh3d", ac.isotropic, 0.0, (4, 4), (0.9, -0.3, 0.25)),
+    "spatial": ("omsh3d", ac.isotropic, 0.0, (4, 4), ((0.9, -0.3, 0.25),)),
 }
 COLUMNS = (
     "case",
+    "target",
     "start",
     "element",
     "n_elements",
@@ -68,12 +77,13 @@ def _model(element: str, law, nu: float, n: int) -> ac.Model:
 def run(fast: bool = False, progress: bool | None = None) -> dict:
     t_all = time.perf_counter()
     rows, shapes, export = [], [], {}
-    for case, (element, law, nu, meshes, target) in CASES.items():
+    for case, (element, law, nu, meshes, targets) in CASES.items():
         n = meshes[1] if fast else meshes[0]
         model = _model(element, law, nu, n)
         forces = point_forces(model, AT)
         sc = ShapeControl(model, forces, (1.0,))
-        for start in ("reference", "penalty"):
+        for k, start in ((k, s) for k in range(len(targets)) for s in ("reference", "penalty")):
+            target = targets[k]
             res = sc.solve(target, start=start)
             diff, converged = forward_check(model, forces, res)
             t3 = np.zeros(3)
@@ -83,6 +93,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
             rows.append(
                 {
                     "case": case,
+                    "target": k,
                     "start": start,
                     "element": element,
                     "n_elements": n,
@@ -109,6 +120,8 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                     "status": res.return_status,
                 }
             )
+            if k > 0:
+                continue
             q = model.full(res.x)
             for X in np.linspace(0.0, 1.0, 41):
                 p = np.zeros(3)
@@ -120,10 +133,12 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                 near = np.asarray(target) + 0.02
                 t0 = time.perf_counter()
                 u_near = np.asarray(fn(near)).ravel()
+                solve_s = time.perf_counter() - t0
                 export[case] = {
                     "target": near.tolist(),
                     "forces_N": u_near.tolist(),
-                    "solve_s": time.perf_counter() - t0,
+                    "solve_s": solve_s,
+                    "max_diff_to_direct_solve_N": float(np.max(np.abs(u_near - sc.solve(near).u))),
                 }
     return {"rows": rows, "shapes": shapes, "export": export, "total_s": time.perf_counter() - t_all}
 
@@ -150,7 +165,7 @@ def _plot(results: dict, path: Path) -> Path:
             ax.plot(ref, 0 * ref, 0 * ref, "k:", label="reference")
         else:
             ax.plot(ref, 0 * ref, "k:", label="reference")
-        for row in (r for r in results["rows"] if r["case"] == case):
+        for row in (r for r in results["rows"] if r["case"] == case and r["target"] == 0):
             color, ls, label = styles[row["start"]]
             pts = [s for s in results["shapes"] if s["case"] == case and s["start"] == row["start"]]
             xs, ys, zs = (np.array([p[c] for p in pts]) for c in "xyz")
