@@ -178,15 +178,15 @@ def _plot(results: dict, path: Path) -> Path:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title("thick Table 5 beam: 1e8 N at the tip + unknown force at mid-span")
+    ax.set_title("Table 5 beam: 1e8 N at the tip, unknown force at L/2", fontsize=10)
     ax.legend(fontsize=8)
     ests = [e for _, e in p["noisy"]]
     seeds = np.arange(len(ests))
     ax_e.errorbar(seeds, [e.values["E"] / 1e9 for e in ests], yerr=[2 * e.std["E"] / 1e9 for e in ests], fmt="o")
     ax_e.axhline(E_TRUE / 1e9, color="k", ls="--", label="E true")
     ax_e.set_xlabel("noise seed")
-    ax_e.set_ylabel("E estimate (GPa), bars: 2 sigma (Gauss–Newton)")
-    ax_e.set_title("E from noisy displacements, guess 10x too low")
+    ax_e.set_ylabel("E estimate (GPa); bars: 2 sigma")
+    ax_e.set_title("E and F from noisy displacements, guess 10x too low (Gauss–Newton 2 sigma)", fontsize=10)
     ax_e.legend(fontsize=8)
     return save_figure(fig, path)
 
