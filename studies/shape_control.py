@@ -28,13 +28,13 @@ NAME = "shape_control"
 TITLE = "Shape control: three point forces that put a cantilever's tip on a target with least effort"
 AT = (1.0 / 3.0, 2.0 / 3.0, 1.0)
 CASES = {  # name: (element, law, nu, elements (full, fast), targets; the first is plotted)
-    # the tip positions (rounded to 1 mm) of the cable under a tip force of 500, 100, 300 and 800 N
+    # the tip positions (rounded to 1 mm) of the cable under a tip force of 300, 100, 500 and 800 N
     "planar": (
         "cable",
         ac.plane_stress,
         0.3,
         (8, 6),
-        ((0.746, -0.602), (0.978, -0.192), (0.861, -0.462), (0.624, -0.704)),
+        ((0.861, -0.462), (0.978, -0.192), (0.746, -0.602), (0.624, -0.704)),
     ),
     # nu = 0: Om–Sh 3D has constant section strains and locks in Poisson bending otherwise
     "spatial": ("omsh3d", ac.isotropic, 0.0, (4, 4), ((0.9, -0.3, 0.25),)),
@@ -156,36 +156,31 @@ def _plot(results: dict, path: Path) -> Path:
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
-    fig = plt.figure(figsize=(12, 5))
-    styles = {"reference": ("C3", "--", "from the reference"), "penalty": ("C0", "-", "penalty continuation")}
-    for k, case in enumerate(CASES):
-        ax = fig.add_subplot(1, 2, k + 1, projection="3d" if case == "spatial" else None)
-        ref = np.linspace(0.0, 1.0, 2)
-        if case == "spatial":
-            ax.plot(ref, 0 * ref, 0 * ref, "k:", label="reference")
-        else:
-            ax.plot(ref, 0 * ref, "k:", label="reference")
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    styles = {"reference": ("C3", "from the reference"), "penalty": ("C0", "penalty continuation")}
+    for ax, case in zip(axes, CASES, strict=True):
+        ax.plot([0.0, 1.0], [0.0, 0.0], "k:", label="reference")
+        row0 = next(r for r in results["rows"] if r["case"] == case)
+        spatial = row0["target_z"] != 0.0
         for row in (r for r in results["rows"] if r["case"] == case and r["target"] == 0):
-            color, ls, label = styles[row["start"]]
+            color, label = styles[row["start"]]
             pts = [s for s in results["shapes"] if s["case"] == case and s["start"] == row["start"]]
             xs, ys, zs = (np.array([p[c] for p in pts]) for c in "xyz")
             flag = "stable" if row["stable"] else "UNSTABLE"
-            fwd = "forward solve reaches it" if row["forward_max_diff"] < 1e-6 else "forward solve does not reach it"
-            label = f"{label}: |F| = {np.sqrt(row['effort_N2']):.0f} N, {flag}, {fwd}"
-            if case == "spatial":
-                ax.plot(xs, ys, zs, color=color, ls=ls, label=label)
-            else:
-                ax.plot(xs, ys, color=color, ls=ls, label=label)
-        row = next(r for r in results["rows"] if r["case"] == case)
-        if case == "spatial":
-            ax.scatter([row["target_x"]], [row["target_y"]], [row["target_z"]], color="k", marker="*", s=120)
-            ax.set_zlabel("z (m)")
-        else:
-            ax.plot([row["target_x"]], [row["target_y"]], "k*", ms=12, label="target")
-            ax.set_aspect("equal")
+            fwd = ("" if row["forward_max_diff"] < 1e-6 else "not ") + "reached by the forward solve"
+            ok = "" if row["success"] else f" ({row['status']})"
+            label = f"{label}{ok}: |F| = {np.sqrt(row['effort_N2']):.0f} N, {flag}, {fwd}"
+            ls = "--" if row["start"] == "reference" else "-"
+            ax.plot(xs, ys, color=color, ls=ls, label=label + (" (y)" if spatial else ""))
+            if spatial:
+                ax.plot(xs, zs, color=color, ls=ls, lw=3, alpha=0.4, label="  the same, z")
+        ax.plot([row0["target_x"]], [row0["target_y"]], "k*", ms=12, label="target" + (" (y)" if spatial else ""))
+        if spatial:
+            ax.plot([row0["target_x"]], [row0["target_z"]], "k^", ms=9, label="target (z)")
+        ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_title(f"{case}: {row['element']}, {row['n_elements']} elements, forces at L/3, 2L/3, L", fontsize=9)
+        ax.set_ylabel("y, z (m)" if spatial else "y (m)")
+        ax.set_title(f"{case}: {row0['element']}, {row0['n_elements']} elements, forces at L/3, 2L/3, L", fontsize=9)
         ax.legend(fontsize=6.5, loc="lower left")
     return save_figure(fig, path)
 
