@@ -181,7 +181,7 @@ def _plot(results: dict, path: Path) -> Path:
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y, z (m)" if spatial else "y (m)")
         ax.set_title(f"{case}: {row0['element']}, {row0['n_elements']} elements, forces at L/3, 2L/3, L", fontsize=9)
-        ax.legend(fontsize=6.5, loc="lower left")
+        ax.legend(fontsize=6.5, loc="upper left" if spatial else "upper right")
     return save_figure(fig, path)
 
 
