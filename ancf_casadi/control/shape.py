@@ -187,5 +187,5 @@ def forward_check(model, forces: ForceBasis, result: ShapeResult, steps: int = 1
     from ..solvers.statics import Ipopt, solve_static
 
     check = Model(model.beam, model.material, model.constraints, model.loads + tuple(forces.loads(result.u)))
-    sol = solve_static(check, Ipopt(), steps=steps, raise_on_failure=False)
+    sol = solve_static(check, Ipopt(max_iter=100), steps=steps, max_halvings=4, raise_on_failure=False)
     return float(np.max(np.abs(sol.q - model.full(result.x)))), sol.status.ok
