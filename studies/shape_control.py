@@ -7,8 +7,8 @@ penalty continuation of :class:`ancf_casadi.control.ShapeControl` (the default).
 lowest eigenvalue of the scaled tangent (``stable`` = it is positive) and is checked by the forward solve
 ``solve_static`` from the reference under the optimal forces (``forward_max_diff``: the largest difference
 of the nodal coordinates, m).  ``shape_control.csv`` has one row per case and start;
-``shape_control_shapes.csv`` the deformed centrelines of the first target of each case
-(``case,start,X,x,y,z``).
+``shape_control_shapes.csv`` the deformed centrelines (``case,target,start,X,x,y,z``); the figure shows,
+per case, the target where the naive start ends unstable, or else where the two starts differ most in effort.
 """
 
 from __future__ import annotations
@@ -120,14 +120,12 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
                     "status": res.return_status,
                 }
             )
-            if k > 0:
-                continue
             q = model.full(res.x)
             for X in np.linspace(0.0, 1.0, 41):
                 p = np.zeros(3)
                 p[: model.beam.dim] = model.point(q, X)[0]
-                shapes.append({"case": case, "start": start, "X": X, "x": p[0], "y": p[1], "z": p[2]})
-            if start == "penalty":
+                shapes.append({"case": case, "target": k, "start": start, "X": X, "x": p[0], "y": p[1], "z": p[2]})
+            if start == "penalty" and k == 0:
                 # the exported Function, re-solved for a nearby target
                 fn = sc.to_function(res)
                 near = np.asarray(target) + 0.02
@@ -147,7 +145,8 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     summary = {"cases": results["rows"], "export": results["export"], "total_s": results["total_s"]}
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, summary)
-    paths.append(write_csv(out_dir / f"{NAME}_shapes.csv", results["shapes"], ("case", "start", "X", "x", "y", "z")))
+    shape_columns = ("case", "target", "start", "X", "x", "y", "z")
+    paths.append(write_csv(out_dir / f"{NAME}_shapes.csv", results["shapes"], shape_columns))
     paths.append(_plot(results, out_dir / f"{NAME}.png"))
     return paths
 
@@ -160,11 +159,18 @@ def _plot(results: dict, path: Path) -> Path:
     styles = {"reference": ("C3", "from the reference"), "penalty": ("C0", "penalty continuation")}
     for ax, case in zip(axes, CASES, strict=True):
         ax.plot([0.0, 1.0], [0.0, 0.0], "k:", label="reference")
-        row0 = next(r for r in results["rows"] if r["case"] == case)
+        rows = {(r["target"], r["start"]): r for r in results["rows"] if r["case"] == case}
+
+        def contrast(k, rows=rows):  # an unstable naive optimum first, then the largest effort ratio
+            ref, pen = rows[k, "reference"], rows[k, "penalty"]
+            return (not ref["stable"], ref["effort_N2"] / max(pen["effort_N2"], 1e-300))
+
+        k0 = max({k for k, _ in rows}, key=contrast)
+        row0 = next(r for r in results["rows"] if r["case"] == case and r["target"] == k0)
         spatial = row0["target_z"] != 0.0
-        for row in (r for r in results["rows"] if r["case"] == case and r["target"] == 0):
+        for row in (r for r in results["rows"] if r["case"] == case and r["target"] == k0):
             color, label = styles[row["start"]]
-            pts = [s for s in results["shapes"] if s["case"] == case and s["start"] == row["start"]]
+            pts = [s for s in results["shapes"] if (s["case"], s["target"], s["start"]) == (case, k0, row["start"])]
             xs, ys, zs = (np.array([p[c] for p in pts]) for c in "xyz")
             flag = "stable" if row["stable"] else "UNSTABLE"
             fwd = ("" if row["forward_max_diff"] < 1e-6 else "not ") + "reached by the forward solve"
@@ -181,7 +187,7 @@ def _plot(results: dict, path: Path) -> Path:
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y, z (m)" if spatial else "y (m)")
         ax.set_title(f"{case}: {row0['element']}, {row0['n_elements']} elements, forces at L/3, 2L/3, L", fontsize=9)
-        ax.legend(fontsize=6.5, loc="upper left" if spatial else "upper right")
+        ax.legend(fontsize=6.5, loc="upper left" if spatial else "lower left")
     return save_figure(fig, path)
 
 
