@@ -71,6 +71,15 @@ def test_identification_of_E_and_nu_from_the_tip(thick):
         assert abs(est.values["nu"] - 0.3) < 1e-7
 
 
+def test_identification_of_the_load_factor(thick):
+    """``lam`` scales the model's own loads (here the 1e8 N tip force): recovered from a third of it."""
+    idf = Identification(thick, points=(0.5, 1.0), unknowns=("lam",))
+    data = idf.measure(idf.forward({"lam": 0.8})[0])
+    est = idf.solve(data, {"lam": 0.3})
+    assert est.success, est.return_status
+    assert est.values["lam"] == pytest.approx(0.8, rel=1e-8)
+
+
 @pytest.fixture(scope="module")
 def ident_noisy(thick):
     forces = point_forces(thick, (0.5,), axes=(1,))
