@@ -84,6 +84,8 @@ def cmd_study(args) -> int:
     return code
 
 
+# statuses of a converged run: ours, and IPOPT's return status where a study records it
+SUCCESS = frozenset({Status.CONVERGED.value, "Solve_Succeeded", "Solved_To_Acceptable_Level"})
 RUN_KEYS = ("problem", "scene", "case", "element", "n_elements", "integrator", "dt")
 
 
@@ -100,7 +102,7 @@ def failures(results, where: str = "", depth: int = 0):
     if isinstance(results, dict):
         st = results.get("status")
         if isinstance(st, str):
-            if st != Status.CONVERGED.value:
+            if st not in SUCCESS:
                 ident = ", ".join(f"{k} {results[k]}" for k in RUN_KEYS if k in results)
                 yield ident or where or "run", st, str(results.get("detail", results.get("reason", "")) or "")
             return
