@@ -44,3 +44,46 @@ def build_model(
     if case.moment:
         loads.append(ac.PointMoment(case.length, case.moment if el.dim == 2 else (0.0, 0.0, case.moment)))
     return ac.Model(beam, material, constraints, loads, threads=2 if el.dim == 3 else 1)
+
+
+def elastica(element: str, n: int, alpha: float) -> ac.Model:
+    """The slender Table 2 cantilever (1 x 0.01 x 0.01 m, E = 2e11) under a dead tip load P L^2/EI = alpha."""
+    beam = ac.Beam(element, 1.0, 0.01, 0.01, n)
+    ei = 2e11 * beam.second_moment
+    mat = ac.plane_stress(2e11, 0.3, shear_factor=ac.paper_shear_factor(0.3))
+    return ac.Model(beam, mat, [ac.Clamp(0.0, "paper")], [ac.PointForce(1.0, (0.0, -alpha * ei))])
+
+
+def spatial_cantilever(element: str, n: int, force, height: float = 0.01, width: float = 0.01, symmetric=False):
+    """A spatial cantilever of length 1 m (E = 2e11, nu = 0.3, the paper's shear factor) under a tip force."""
+    beam = ac.Beam(element, 1.0, height, width, n)
+    mat = ac.isotropic(2e11, 0.3, shear_factor=ac.paper_shear_factor(0.3))
+    supports = [ac.Clamp(0.0, "paper")] + ([ac.Symmetry()] if symmetric else [])
+    return ac.Model(beam, mat, supports, [ac.PointForce(1.0, force)], threads=2)
+
+
+def buckled_arch(element: str = "ne", n: int = 10, load: float = 1000.0, shortening: float = 8e-4):
+    """A clamped–clamped beam (1 x 0.01 x 0.01 m) shortened by ``shortening`` so that it buckles upwards,
+    under a central downward load: the model and the buckled, unloaded state (found by IPOPT, which only
+    accepts minima, from a state lifted by a small upward load)."""
+    beam = ac.Beam(element, 1.0, 0.01, 0.01, n)
+    mat = ac.plane_stress(2e11, 0.3)
+    supports = [ac.Clamp(0.0, "paper"), ac.Clamp(1.0, "paper"), ac.Prescribed(1.0, "r.x", -shortening)]
+    lifted = ac.solve_static(ac.Model(beam, mat, supports, [ac.PointForce(0.5, (0.0, 50.0))]), ac.Ipopt())
+    unloaded = ac.solve_static(ac.Model(beam, mat, supports, []), ac.Ipopt(), x0=lifted.x)
+    return ac.Model(beam, mat, supports, [ac.PointForce(0.5, (0.0, -load))]), unloaded
+
+
+def pendulum(element: str, n: int = 10) -> ac.Model:
+    """The paper's beam pendulum (Table 7): 1 x 0.01 x 0.1 m, E = 2e6, nu = 0.3, rho = 7750, pinned at X = 0,
+    released horizontal under gravity."""
+    beam = ac.Beam(element, 1.0, 0.01, 0.1, n)
+    mat = ac.plane_stress(2e6, 0.3, density=7750.0, shear_factor=ac.paper_shear_factor(0.3))
+    return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))])
+
+
+def gravity_cantilever(element: str, n: int = 10) -> ac.Model:
+    """The paper's cantilever under gravity (Table 6): 1 x 0.1 x 0.1 m, E = 5e7, nu = 0.3, rho = 5000."""
+    beam = ac.Beam(element, 1.0, 0.1, 0.1, n)
+    mat = ac.plane_stress(5e7, 0.3, density=5000.0, shear_factor=ac.paper_shear_factor(0.3))
+    return ac.Model(beam, mat, [ac.Clamp(0.0, "paper")], [ac.Gravity((0.0, -9.81))])

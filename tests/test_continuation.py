@@ -9,13 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import run_cli
+from models import buckled_arch, elastica
 
 import ancf_casadi as ac
-from ancf_casadi_studies import elastica, rollup, snapthrough
+from ancf_casadi_studies import rollup  # the roll-up study's own results are tested here
 
 
 def test_continuation_end_point_equals_direct_solve():
-    m = elastica.model("ne", 5, 2.0)
+    m = elastica("ne", 5, 2.0)
     direct = ac.solve_static(m, ac.Newton())
     for method in (ac.ArcLength(ds=0.1), ac.LoadControl(steps=4), ac.ArcLength(ds=0.1, predictor="secant")):
         path = ac.continue_path(m, method, lam_end=1.0)
@@ -25,7 +26,7 @@ def test_continuation_end_point_equals_direct_solve():
 
 @pytest.fixture(scope="module")
 def snap():
-    return snapthrough.arch(n=10)
+    return buckled_arch(n=10)
 
 
 def test_arc_length_passes_the_limit_point_and_returns_to_the_stable_branch(snap):
@@ -67,7 +68,7 @@ def test_bifurcation_detected_where_the_thick_beam_buckles_sideways():
 
 def test_best_planar_element_reaches_the_elastica_with_10_elements():
     """Done-when of the large-rotation work: within 6e-4 at P L^2/EI = 1, 2, 5, 10 with 10 elements."""
-    m = elastica.model("cable5", 10, 10.0)
+    m = elastica("cable5", 10, 10.0)
     x, lam = np.zeros(m.n_free), 0.0
     for alpha in (1.0, 2.0, 5.0, 10.0):
         sol = ac.solve_static(m, ac.Newton(), lam=alpha / 10.0, x0=x, lam0=lam)
@@ -81,7 +82,7 @@ def test_assumed_strain_removes_most_of_the_large_rotation_locking():
     """NE-ANS at P L^2/EI = 5 with 10 elements: over ten times closer to the elastica than NE."""
     errors = {}
     for element in ("ne", "ne_ans"):
-        sol = ac.solve_static(elastica.model(element, 10, 5.0), ac.Newton(), steps=5)
+        sol = ac.solve_static(elastica(element, 10, 5.0), ac.Newton(), steps=5)
         ref = ac.analytic.cantilever_elastica(5.0)
         errors[element] = abs(sol.tip()["displacement"][1] - ref.uy) / abs(ref.uy)
     assert errors["ne_ans"] < errors["ne"] / 10

@@ -10,8 +10,10 @@ import casadi as ca
 import numpy as np
 import pytest
 from conftest import run_cli
+from models import gravity_cantilever, pendulum
 
 import ancf_casadi as ac
+import ancf_casadi_studies
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
@@ -23,7 +25,7 @@ from ancf_casadi.solvers.dynamics import (
     highest_frequency,
     simulate,
 )
-from ancf_casadi_studies import cantilever_gravity, pendulum, spinup_prescribed
+from ancf_casadi_studies import spinup_prescribed  # the spin-up study's own functions are tested here
 
 
 @pytest.fixture(scope="module")
@@ -85,7 +87,7 @@ def test_dissipation_of_the_highest_mode_follows_rho_inf():
 
 
 def test_step_jacobian_matches_finite_differences(rng):
-    m = pendulum.build("ne", 2)
+    m = pendulum("ne", 2)
     integ = GeneralizedAlpha(0.8)
     sys_ = System(m, integ)
     n = m.n_free
@@ -109,7 +111,7 @@ def test_step_jacobian_matches_finite_differences(rng):
 
 
 def test_two_integrators_agree_on_a_short_run():
-    m = cantilever_gravity.build("ne", 4)
+    m = gravity_cantilever("ne", 4)
     a = simulate(m, GeneralizedAlpha(0.8), t_end=0.1, dt=2.5e-4).point_history()
     b = simulate(m, BDF2(), t_end=0.1, dt=2.5e-4).point_history()
     assert np.max(np.linalg.norm(a - b, axis=1)) < 2e-5
@@ -118,7 +120,7 @@ def test_two_integrators_agree_on_a_short_run():
 def test_gravity_cantilever_against_a_finer_reference():
     """NE, 10 elements, default integrator at dt = 1e-3 against the trapezoidal rule at dt = 1e-4 (first 0.2 s;
     the full second runs in the study)."""
-    m = cantilever_gravity.build("ne", 10)
+    m = gravity_cantilever("ne", 10)
     a = simulate(m, GeneralizedAlpha(0.8), t_end=0.2, dt=1e-3)
     b = simulate(m, Newmark(), t_end=0.2, dt=1e-4, store_every=10)
     from ancf_casadi_studies._dynamics import tip_difference
@@ -127,7 +129,7 @@ def test_gravity_cantilever_against_a_finer_reference():
 
 
 def test_default_integrator_on_the_undamped_pendulum_energy():
-    tr = simulate(pendulum.build("ne", 10), t_end=1.0, dt=1e-3)
+    tr = simulate(pendulum("ne", 10), t_end=1.0, dt=1e-3)
     e = tr.energies
     peak = e["kinetic"].max()
     assert tr.ok
@@ -136,7 +138,7 @@ def test_default_integrator_on_the_undamped_pendulum_energy():
 
 
 def test_rk4_fails_beyond_its_stability_limit():
-    m = pendulum.build("ne", 4)
+    m = pendulum("ne", 4)
     w = highest_frequency(m)
     assert simulate(m, RK4(), t_end=0.01, dt=2.0 / w).ok
     assert not simulate(m, RK4(), t_end=0.01, dt=4.0 / w).ok
@@ -164,7 +166,7 @@ def test_dynamic_studies_fast(name, tmp_path):
 
 def test_dynamic_scene_writes_the_trajectory(tmp_path):
     scene = tmp_path / "pend.toml"
-    text = (Path(pendulum.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
+    text = (Path(ancf_casadi_studies.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
     scene.write_text(text.replace("t_end = 1.0", "t_end = 0.05").replace("elements = 10", "elements = 4"))
     res = run_cli("solve", scene, "--out", tmp_path / "o")
     assert res.returncode == 0, res.stderr
@@ -190,7 +192,7 @@ def test_dynamic_scene_errors_name_the_key(old, new, key):
 
     from ancf_casadi.scene import SceneError, scene_from_dict
 
-    text = (Path(pendulum.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
+    text = (Path(ancf_casadi_studies.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
     assert old in text
     with pytest.raises(SceneError) as err:
         scene_from_dict(tomllib.loads(text.replace(old, new)))
@@ -204,7 +206,7 @@ def test_gravity_cantilever_full_second_against_the_reference():
     dt = 1e-3 within 1.5e-4 m (phase error of the higher bending modes) and at dt = 5e-4 within 1e-4 m."""
     from ancf_casadi_studies._dynamics import tip_difference
 
-    m = cantilever_gravity.build("ne", 10)
+    m = gravity_cantilever("ne", 10)
     ref = simulate(m, Newmark(), t_end=1.0, dt=1e-4, store_every=10)
     assert tip_difference(simulate(m, RadauIIA(), t_end=1.0, dt=1e-3), ref) < 1e-4
     assert tip_difference(simulate(m, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3), ref) < 1.5e-4

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 from conftest import run_cli
+from models import spatial_cantilever
 
 import ancf_casadi as ac
-from ancf_casadi_studies import ne3d_locking
 
 SPATIAL = [e for e in ac.ELEMENTS.values() if e.dim == 3]
 
@@ -57,18 +57,18 @@ def test_where_planar_equivalence_cannot_hold():
         ),
         ac.Newton(),
     )
-    b = ac.solve_static(ne3d_locking.model("ne3d", 10, "-Y"), ac.Newton())
+    b = ac.solve_static(spatial_cantilever("ne3d", 10, (0.0, -10.0, 0.0)), ac.Newton())
     ratio = b.tip()["displacement"][1] / a.tip()["displacement"][1]
     assert 0.89 < ratio < 0.93
 
 
 def test_ne3d_locks_and_the_eas_element_does_not():
     """Done-when: 20 elements, Table 1 beam in 3D, both load directions."""
-    ref = ne3d_locking.reference()
+    ref = ac.analytic.cantilever_elastica(10.0 * 12 / (2e11 * 0.01**4)).uy  # the exact elastica, EI of 0.01^2
     assert ref == pytest.approx(-0.019991, abs=1e-6)
-    for direction, axis in (("-Y", 1), ("-Z", 2)):
-        locked = ac.solve_static(ne3d_locking.model("ne3d", 20, direction), ac.Newton()).tip()["displacement"][axis]
-        eas = ac.solve_static(ne3d_locking.model("ne3d_eas", 20, direction), ac.Newton()).tip()["displacement"][axis]
+    for force, axis in (((0.0, -10.0, 0.0), 1), ((0.0, 0.0, -10.0), 2)):
+        locked = ac.solve_static(spatial_cantilever("ne3d", 20, force), ac.Newton()).tip()["displacement"][axis]
+        eas = ac.solve_static(spatial_cantilever("ne3d_eas", 20, force), ac.Newton()).tip()["displacement"][axis]
         assert 0.08 < abs(locked - ref) / abs(ref) < 0.10
         assert abs(eas - ref) / abs(ref) < 1e-3
     assert ac.get_element("ne3d_eas").n_dofs == 36
@@ -77,10 +77,10 @@ def test_ne3d_locks_and_the_eas_element_does_not():
 def test_eas_keeps_the_thick_beam_behaviour():
     """Table 5's thick beam in 3D (5 elements): NE-3D-EAS within 0.1 % of Shen (complete quadratic section),
     where NE-3D is about 7 % stiff."""
-    from ancf_casadi_studies.cantilever3d import model
 
     def tip(e):
-        return ac.solve_static(model(e, 5, 0.5, 0.1, (0.0, -1e8, 0.0), True), ac.Newton()).tip()["displacement"][1]
+        model = spatial_cantilever(e, 5, (0.0, -1e8, 0.0), 0.5, 0.1, symmetric=True)
+        return ac.solve_static(model, ac.Newton()).tip()["displacement"][1]
 
     shen, ne3d, eas = tip("shen"), tip("ne3d"), tip("ne3d_eas")
     assert abs(eas - shen) / abs(shen) < 1e-3
