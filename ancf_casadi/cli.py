@@ -277,10 +277,17 @@ def _run_path(scene, a, x0, out: Path, caught: list) -> int:
 
 
 def _run_static(scene, a, x0, out: Path, caught: list) -> int:
-    from .solvers.statics import solve_static
+    from dataclasses import replace
 
+    from .scene import time_budget
+    from .solvers.statics import Ipopt, Stepping, solve_static
+
+    budget = time_budget(scene.model, a)
+    solver = replace(a.solver, max_time=min(a.solver.max_time, budget / 3)) if isinstance(a.solver, Ipopt) else a.solver
     try:
-        sol = solve_static(scene.model, a.solver, lam=a.lambda_end, steps=a.steps, x0=x0)
+        sol = solve_static(
+            scene.model, solver, lam=a.lambda_end, steps=a.steps, x0=x0, stepping=Stepping(max_time=budget)
+        )
         code = 0
     except SolveError as exc:
         sol, code = exc.solution, 1

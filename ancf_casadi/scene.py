@@ -47,6 +47,7 @@ class StaticAnalysis:
     steps: int = 1
     lambda_end: float = 1.0
     solver: Ipopt | Newton = Ipopt()
+    max_time: float | None = None  # wall-time bound (s); None: from the size estimate (:func:`time_budget`)
 
 
 @dataclass(frozen=True)
@@ -214,8 +215,13 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
     if kind is AnalysisKind.DYNAMIC:
         return _dynamic(data)
     d = _table(
-        data, "analysis", {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor"}, {"kind"}
+        data,
+        "analysis",
+        {"kind", "steps", "lambda_end", "solver", "tol", "max_iter", "method", "monitor", "max_time"},
+        {"kind"},
     )
+    if kind is AnalysisKind.PATH and "max_time" in d:
+        raise SceneError("analysis.max_time: only a 'static' analysis takes this key")
     for key in ("method", "monitor"):
         if kind is not AnalysisKind.PATH and key in d:
             raise SceneError(f"analysis.{key}: only a 'path' analysis takes this key")
@@ -243,7 +249,8 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
     if name not in solvers:
         raise SceneError(f"analysis.solver: unknown solver {name!r}; known: ipopt, newton")
     if kind is AnalysisKind.STATIC:
-        return StaticAnalysis(steps, float(lam), solvers[name])
+        max_time = _number(d, "max_time") if "max_time" in d else None
+        return StaticAnalysis(steps, float(lam), solvers[name], max_time)
     if lam == 0.0:
         raise SceneError("analysis.lambda_end: a path from the unloaded beam needs a nonzero end load factor")
     if "steps" not in d:
@@ -289,6 +296,18 @@ def scene_from_dict(data: dict) -> Scene:
     _model(beam, material, constraints, preloads, "preload")
     _check_runnable(model, analysis, bool(preloads))
     return Scene(model, analysis, tuple(preloads))
+
+
+# a scene's static solve ends within this many seconds, or 20 times the size estimate if that is longer
+MIN_TIME_BUDGET_S = 45.0
+
+
+def time_budget(model: Model, analysis: StaticAnalysis) -> float:
+    """The wall-time bound of a scene's static solve: ``analysis.max_time``, or else the larger of
+    :data:`MIN_TIME_BUDGET_S` and 20 times the estimated time (:func:`ancf_casadi.diagnostics.estimate`)."""
+    if analysis.max_time is not None:
+        return analysis.max_time
+    return max(MIN_TIME_BUDGET_S, 20.0 * diagnostics.estimate(model, load_steps=analysis.steps).seconds)
 
 
 SIZE_KEYS = {"steps": "analysis.steps", "dt": "analysis.dt", "n_elements": "beam.elements"}

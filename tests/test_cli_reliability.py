@@ -201,3 +201,26 @@ def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
     assert "study fake: a: diverged; at t = 1" in capsys.readouterr().err
     module.EXPECTED_FAILURES = "the point of the study"
     assert cli.main(["study", "fake", "--out", str(tmp_path)]) == 0
+
+
+def test_static_time_budget_is_honoured(tmp_path):
+    """``analysis.max_time`` bounds a static solve; a budget too short for a step ends it with a status."""
+    text = SLENDER.replace('kind = "static"', 'kind = "static"\nsteps = 50\nmax_time = 1e-6')
+    code, stderr, result = _solve(tmp_path, text)
+    assert code == 1
+    assert result["status"] == "max_iterations" and "max_time" in result["message"]
+
+
+@pytest.mark.slow
+def test_unreachable_moment_on_ne_ends_within_a_minute(tmp_path):
+    """A 1e7 N m tip moment on 20 slender NE elements (hundreds of turns) was silent for 590 s: it now ends
+    with a status within the scene's default time budget."""
+    import time
+
+    text = SLENDER.replace('element = "cable"', 'element = "ne"').replace(
+        'kind = "force"\nat = 1.0\nvalue = [0.0, -10.0]', 'kind = "moment"\nat = 1.0\nvalue = 1.0e7'
+    )
+    start = time.perf_counter()
+    code, _, result = _solve(tmp_path, text)
+    assert time.perf_counter() - start < 60
+    assert code in (0, 1) and result["status"]
