@@ -107,6 +107,11 @@ class Ipopt:
         return PreparedIpopt(self, model)
 
 
+# IPOPT's result is accepted on a residual of the raised (round-off floor) tolerance only if that tolerance is
+# below this fraction of the residual at the step's start
+RESIDUAL_CONTRAST = 1e-2
+
+
 def roundoff_floor(model, lam: float = 0.0) -> float:
     """``eps * max_i sum_j |K_ij|`` of the scaled tangent ``s D K D`` at the reference: the round-off of the
     scaled gradient at scaled displacements of order one (one evaluation of the model's tangent)."""
@@ -222,7 +227,13 @@ class PreparedIpopt:
         )
         if near:
             xp, norm, first = self.polish(x, lam)
-            if norm >= 0 or -norm <= self.tol or success:
+            # a residual at the round-off floor says something only if the floor is well below the residual
+            # the step started from; else (10^5 cubic cables: floor 0.2, load 0.06 scaled) only a Newton
+            # correction below xtol confirms the point
+            meaningful = self.tol <= RESIDUAL_CONTRAST * self._norm(
+                m.functions.residual(x0, lam, m.mat, 0.0, m.p_default)
+            )
+            if norm >= 0 or -norm <= self.options.tol or (meaningful and (-norm <= self.tol or success)):
                 word = "" if success else ", accepted on the model's residual"
                 if norm < 0 and first <= -norm:
                     xp, norm = x, -first
@@ -234,4 +245,7 @@ class PreparedIpopt:
             status = Status.DIVERGED
         else:
             status = Status.SOLVER_ERROR
+        if success:  # IPOPT met its round-off-floor tolerance, but Newton did not confirm the point
+            status = Status.MAX_ITERATIONS
+            ret += f", not confirmed by {self.options.polish} Newton steps (round-off floor {self.floor:.1e})"
         return StepResult(x, status, iters, f"IPOPT: {ret}", history)
