@@ -1,0 +1,201 @@
+"""A compiled evaluation path: casadi Functions generated as C, compiled once per machine, loaded back.
+
+``compile_function(f)`` generates C for ``f`` (``ca.CodeGenerator``), compiles it with the system C compiler
+into a shared library kept in an on-disk cache, and loads it with ``ca.external``.  The cache key hashes the
+Function's serialisation, the casadi version, the compiler (resolved path, size, modification time) and the
+flags, so a library is built once and reused by every later process.  Libraries are written to a temporary
+file and renamed into place, so concurrent processes never see (or load) a half-written library.
+
+Where no compiler is found, compilation fails or compiling is switched off (``CompileOptions(enabled=False)``
+or the environment variable ``ANCF_CASADI_NO_COMPILE=1``), the interpreted Function is returned instead; the
+reason is logged and :attr:`Compiled.path` says which path runs (``"compiled"`` or ``"interpreted"``).
+
+Compile the per-element kernel (:func:`compile_kernel`) and map the loaded Function over the mesh: the
+library is then independent of the mesh and cheap to build, and ``f.map(n)`` of an external Function runs the
+element loop in casadi's C++ without Python in between.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import casadi as ca
+
+from .kernel import Kernel
+
+log = logging.getLogger(__name__)
+
+ENV_DISABLE = "ANCF_CASADI_NO_COMPILE"
+ENV_CACHE = "ANCF_CASADI_CACHE"
+ENV_COMPILER = "CC"
+COMPILED, INTERPRETED = "compiled", "interpreted"
+
+
+@dataclass(frozen=True)
+class CompileOptions:
+    """How to compile.
+
+    Args:
+        enabled: compile at all (also switched off by ``ANCF_CASADI_NO_COMPILE=1``).
+        flags: compiler flags (optimisation level first, by convention); part of the cache key.
+        cache_dir: where libraries are kept; default ``$ANCF_CASADI_CACHE``, else
+            ``$XDG_CACHE_HOME/ancf_casadi`` or ``~/.cache/ancf_casadi``.
+        compiler: the C compiler (a name on PATH or a path); default ``$CC``, else ``cc``.
+        timeout_s: give up on (and fall back from) a compile that takes longer than this.
+    """
+
+    enabled: bool = True
+    flags: tuple[str, ...] = ("-O2",)
+    cache_dir: str | None = None
+    compiler: str | None = None
+    timeout_s: float = 600.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.flags, str) or not all(isinstance(f, str) for f in self.flags):
+            raise ValueError(f"flags: must be a tuple of strings, got {self.flags!r}")
+        object.__setattr__(self, "flags", tuple(self.flags))
+        if not self.timeout_s > 0:
+            raise ValueError(f"timeout_s: must be positive, got {self.timeout_s!r}")
+
+    def cache_path(self) -> Path:
+        if self.cache_dir is not None:
+            return Path(self.cache_dir)
+        if os.environ.get(ENV_CACHE):
+            return Path(os.environ[ENV_CACHE])
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        return Path(base) / "ancf_casadi"
+
+    def compiler_name(self) -> str:
+        return self.compiler or os.environ.get(ENV_COMPILER) or "cc"
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """The result of :func:`compile_function`: the Function to call and how it came about."""
+
+    function: ca.Function
+    path: str  # "compiled" or "interpreted"
+    compile_s: float = 0.0  # time spent generating and compiling (0 on a cache hit)
+    cache_hit: bool = False
+    library: Path | None = None
+    reason: str = ""  # why the interpreted path runs, if it does
+
+    @property
+    def compiled(self) -> bool:
+        return self.path == COMPILED
+
+
+def disabled_by_env() -> bool:
+    return os.environ.get(ENV_DISABLE, "").strip().lower() not in ("", "0", "false", "no")
+
+
+def _compiler_identity(exe: str) -> str:
+    st = os.stat(exe)
+    return f"{os.path.realpath(exe)}:{st.st_size}:{int(st.st_mtime)}"
+
+
+def cache_key(f: ca.Function, exe: str, flags: tuple[str, ...]) -> str:
+    """Hash of the Function's serialisation, the casadi version, the compiler and the flags."""
+    h = hashlib.sha256()
+    for part in (ca.__version__, _compiler_identity(exe), "\0".join(flags), f.name(), f.serialize()):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()[:32]
+
+
+def _interpreted(f: ca.Function, reason: str) -> Compiled:
+    log.warning("compiled path unavailable for %s, running interpreted: %s", f.name(), reason)
+    return Compiled(f, INTERPRETED, reason=reason)
+
+
+def _build(f: ca.Function, exe: str, flags: tuple[str, ...], target: Path, timeout_s: float) -> None:
+    """Generate C for ``f`` and compile it to ``target`` through a temporary file (atomic rename)."""
+    target.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".build-") as tmp:
+        name = f"{f.name()}_src"
+        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        cg.add(f)
+        cg.generate(tmp + os.sep)
+        src = Path(tmp) / f"{name}.c"
+        lib = Path(tmp) / target.name
+        cmd = [exe, *flags, "-shared", "-fPIC", "-o", str(lib), str(src), "-lm"]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd[:1] + list(flags))} failed: {proc.stderr.strip()[:500]}")
+        os.replace(lib, target)
+
+
+def compile_function(f: ca.Function, options: CompileOptions | None = None) -> Compiled:
+    """``f`` compiled (from the cache where it is there), or ``f`` itself when compiling is not possible.
+
+    Never raises for a missing or failing compiler: the interpreted Function is returned and the reason logged.
+    """
+    if not isinstance(f, ca.Function):
+        raise ValueError(f"f: expected a casadi Function, got {type(f).__name__}")
+    opt = options or CompileOptions()
+    if not opt.enabled:
+        return Compiled(f, INTERPRETED, reason="compiling switched off (CompileOptions.enabled)")
+    if disabled_by_env():
+        return Compiled(f, INTERPRETED, reason=f"compiling switched off ({ENV_DISABLE})")
+    exe = shutil.which(opt.compiler_name())
+    if exe is None:
+        return _interpreted(f, f"no C compiler {opt.compiler_name()!r} found")
+    try:
+        target = opt.cache_path() / f"{f.name()}_{cache_key(f, exe, opt.flags)}.so"
+    except (OSError, RuntimeError) as err:  # serialisation refused (e.g. a Function that wraps Python)
+        return _interpreted(f, f"cannot key the cache: {err}")
+    t0 = time.perf_counter()
+    hit = target.is_file()
+    if not hit:
+        try:
+            _build(f, exe, opt.flags, target, opt.timeout_s)
+        except (OSError, RuntimeError, subprocess.SubprocessError) as err:
+            return _interpreted(f, f"compilation failed: {err}")
+    compile_s = 0.0 if hit else time.perf_counter() - t0
+    try:
+        ext = ca.external(f.name(), str(target))
+    except RuntimeError as err:
+        return _interpreted(f, f"loading {target.name} failed: {err}")
+    return Compiled(ext, COMPILED, compile_s, hit, target)
+
+
+def path_of(f: ca.Function) -> str:
+    """``"compiled"`` for a Function loaded from a library, or one that calls (maps) such a Function."""
+    if f.class_name() == "External":
+        return COMPILED
+    try:
+        inner = f.find_functions()
+    except (AttributeError, RuntimeError):
+        return INTERPRETED
+    return COMPILED if any(g.class_name() == "External" for g in inner) else INTERPRETED
+
+
+@dataclass(frozen=True)
+class CompiledKernel:
+    """A :class:`~ancf_casadi.kernel.Kernel` whose Functions are compiled where possible."""
+
+    kernel: Kernel
+    parts: tuple[Compiled, Compiled, Compiled]  # energy, gradient, hessian
+
+    @property
+    def path(self) -> str:
+        return COMPILED if all(p.compiled for p in self.parts) else INTERPRETED
+
+    @property
+    def compile_s(self) -> float:
+        return sum(p.compile_s for p in self.parts)
+
+
+def compile_kernel(kernel: Kernel, options: CompileOptions | None = None) -> CompiledKernel:
+    """The element kernel with its energy, gradient and Hessian compiled (mesh-independent libraries)."""
+    parts = tuple(compile_function(g, options) for g in (kernel.energy, kernel.gradient, kernel.hessian))
+    k = replace(kernel, energy=parts[0].function, gradient=parts[1].function, hessian=parts[2].function)
+    return CompiledKernel(k, parts)  # type: ignore[arg-type]

@@ -1,0 +1,151 @@
+"""The compiled evaluation path: equal to the interpreted one, cached, and falling back without a compiler.
+
+Compiles only the planar cable kernel (8 coordinates, about a second for all three Functions) into a
+per-test cache folder.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import stat
+import time
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import ancf_casadi as ac
+from ancf_casadi.compiled import (
+    COMPILED,
+    ENV_DISABLE,
+    INTERPRETED,
+    CompileOptions,
+    compile_function,
+    compile_kernel,
+    path_of,
+)
+from ancf_casadi.kernel import element_kernel
+
+HAVE_CC = shutil.which(os.environ.get("CC") or "cc") is not None
+needs_cc = pytest.mark.skipif(not HAVE_CC, reason="no C compiler on this machine")
+
+GEOM = [0.1, 0.01, 0.01]
+MAT = [2e11, 0.3, 1.0]
+
+
+@pytest.fixture(scope="module")
+def cable_kernel():
+    return element_kernel(ac.get_element("cable"), ac.Law.PLANE_STRESS)
+
+
+@pytest.fixture(scope="module")
+def compiled_cable(cable_kernel, tmp_path_factory):
+    return compile_kernel(cable_kernel, CompileOptions(cache_dir=str(tmp_path_factory.mktemp("cache"))))
+
+
+def _rel(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+@needs_cc
+def test_compiled_kernel_equals_interpreted_on_random_inputs(cable_kernel, compiled_cable):
+    assert compiled_cable.path == COMPILED
+    ck = compiled_cable.kernel
+    assert path_of(ck.hessian) == COMPILED and path_of(cable_kernel.hessian) == INTERPRETED
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        u = 0.05 * rng.standard_normal(8)  # displacements of the order of 5 % of the element length
+        for f, g in ((cable_kernel.energy, ck.energy), (cable_kernel.hessian, ck.hessian)):
+            assert _rel(g(u, GEOM, MAT), f(u, GEOM, MAT)) < 1e-12
+        (U0, g0), (U1, g1) = cable_kernel.gradient(u, GEOM, MAT), ck.gradient(u, GEOM, MAT)
+        assert _rel(U1, U0) < 1e-12 and _rel(g1, g0) < 1e-12
+
+
+@needs_cc
+def test_mapped_compiled_kernel_reports_compiled_and_matches(cable_kernel, compiled_cable):
+    u = 0.01 * np.random.default_rng(1).standard_normal((8, 7))
+    mapped = compiled_cable.kernel.hessian.map(7)
+    assert path_of(mapped) == COMPILED
+    assert _rel(mapped(u, GEOM, MAT), cable_kernel.hessian.map(7)(u, GEOM, MAT)) < 1e-12
+
+
+@needs_cc
+def test_cache_hit_does_not_invoke_the_compiler(cable_kernel, tmp_path):
+    # a compiler wrapper that counts its invocations
+    counter = tmp_path / "calls"
+    wrapper = tmp_path / "counting-cc"
+    wrapper.write_text(f'#!/bin/sh\necho x >> "{counter}"\nexec {shutil.which("cc")} "$@"\n')
+    wrapper.chmod(wrapper.stat().st_mode | stat.S_IXUSR)
+    opt = CompileOptions(cache_dir=str(tmp_path / "cache"), compiler=str(wrapper), flags=("-O0",))
+    first = compile_function(cable_kernel.energy, opt)
+    assert first.path == COMPILED and not first.cache_hit and first.compile_s > 0
+    assert counter.read_text().count("x") == 1
+    t0 = time.perf_counter()
+    second = compile_function(cable_kernel.energy, opt)
+    elapsed = time.perf_counter() - t0
+    assert second.path == COMPILED and second.cache_hit and second.compile_s == 0.0
+    assert second.library == first.library
+    assert counter.read_text().count("x") == 1  # no second compile
+    assert elapsed < first.compile_s  # loading is cheaper than compiling
+    # other flags are another library
+    third = compile_function(cable_kernel.energy, CompileOptions(opt.enabled, ("-O1",), opt.cache_dir, opt.compiler))
+    assert third.library != first.library and counter.read_text().count("x") == 2
+    # no temporary build folder is left behind
+    assert sorted(p.suffix for p in (tmp_path / "cache").iterdir()) == [".so", ".so"]
+
+
+def test_missing_compiler_falls_back_to_interpreted(cable_kernel, tmp_path, caplog):
+    with caplog.at_level(logging.WARNING, logger="ancf_casadi.compiled"):
+        res = compile_function(cable_kernel.energy, CompileOptions(cache_dir=str(tmp_path), compiler="no-such-cc"))
+    assert res.path == INTERPRETED and res.function is cable_kernel.energy
+    assert "no-such-cc" in res.reason and "no-such-cc" in caplog.text
+    assert not any(tmp_path.iterdir())
+
+
+def test_failing_compile_falls_back_to_interpreted(cable_kernel, tmp_path):
+    res = compile_function(
+        cable_kernel.energy, CompileOptions(cache_dir=str(tmp_path), flags=("--no-such-flag-for-any-cc",))
+    )
+    assert res.path == INTERPRETED and "failed" in res.reason
+    assert not list(tmp_path.glob("*.so"))
+
+
+def test_switched_off_by_option_and_environment(cable_kernel, tmp_path, monkeypatch):
+    assert compile_function(cable_kernel.energy, CompileOptions(enabled=False)).path == INTERPRETED
+    monkeypatch.setenv(ENV_DISABLE, "1")
+    res = compile_kernel(cable_kernel, CompileOptions(cache_dir=str(tmp_path)))
+    assert res.path == INTERPRETED and res.kernel == cable_kernel
+    assert ENV_DISABLE in res.parts[0].reason
+    assert not any(tmp_path.iterdir())
+
+
+def test_bad_input_raises_value_error_naming_the_parameter():
+    with pytest.raises(ValueError, match=r"^f: "):
+        compile_function("not a function")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^flags: "):
+        CompileOptions(flags="-O2")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^timeout_s: "):
+        CompileOptions(timeout_s=0)
+
+
+@needs_cc
+def test_model_on_compiled_kernel_gives_the_same_residual_and_tangent(compiled_cable, monkeypatch):
+    from ancf_casadi import model as model_module
+
+    def build():
+        beam = ac.Beam("cable", length=1.0, height=0.01, width=0.01, n_elements=4)
+        mat = ac.plane_stress(E=2e11, nu=0.3)
+        return ac.Model(beam, mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=1.0, value=(0.0, -10.0))])
+
+    ref = build()
+    monkeypatch.setattr(model_module, "element_kernel", lambda el, law: compiled_cable.kernel)
+    fast = build()
+    assert path_of(fast.functions.residual) == COMPILED
+    x = 1e-3 * np.random.default_rng(2).standard_normal(ref.n_free)
+    for name in ("residual", "tangent"):
+        a = getattr(fast.functions, name)(x, 1.0, ref.mat)
+        b = getattr(ref.functions, name)(x, 1.0, ref.mat)
+        assert _rel(ca.densify(a), ca.densify(b)) < 1e-12
