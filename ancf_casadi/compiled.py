@@ -105,7 +105,7 @@ def _compiler_identity(exe: str) -> str:
 def cache_key(f: ca.Function, exe: str, flags: tuple[str, ...]) -> str:
     """Hash of the Function's serialisation, the casadi version, the compiler and the flags."""
     h = hashlib.sha256()
-    for part in (ca.__version__, _compiler_identity(exe), "\0".join(flags), f.name(), f.serialize()):
+    for part in (ca.CasadiMeta.version(), _compiler_identity(exe), "\0".join(flags), f.name(), f.serialize()):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()[:32]
