@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from .kernel import Kernel
 
@@ -199,3 +200,31 @@ def compile_kernel(kernel: Kernel, options: CompileOptions | None = None) -> Com
     parts = tuple(compile_function(g, options) for g in (kernel.energy, kernel.gradient, kernel.hessian))
     k = replace(kernel, energy=parts[0].function, gradient=parts[1].function, hessian=parts[2].function)
     return CompiledKernel(k, parts)  # type: ignore[arg-type]
+
+
+class FastCall:
+    """Calls ``f`` through casadi's buffer interface: numpy in, numpy out, no DM conversion per call.
+
+    A plain ``f(x, ...)`` from Python converts every argument and result (about 0.1-0.3 ms a call, whatever
+    ``f`` computes); here the inputs are copied into preallocated arrays and the results are written into
+    preallocated arrays (the nonzeros of a sparse result, column-major).  The returned arrays are reused
+    by the next call: copy what must outlive it.
+    """
+
+    def __init__(self, f: ca.Function):
+        if not isinstance(f, ca.Function):
+            raise ValueError(f"f: expected a casadi Function, got {type(f).__name__}")
+        self.function = f
+        self.inputs = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        self.outputs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
+        self._buffer, self._trigger = f.buffer()
+        for i, a in enumerate(self.inputs):
+            self._buffer.set_arg(i, memoryview(a))
+        for i, r in enumerate(self.outputs):
+            self._buffer.set_res(i, memoryview(r))
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        for buf, a in zip(self.inputs, args, strict=True):
+            buf[:] = a
+        self._trigger()
+        return self.outputs

@@ -46,7 +46,7 @@ def compiled_cable(cable_kernel, tmp_path_factory):
 
 
 def _rel(a, b) -> float:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a, b = np.asarray(a, dtype=float).ravel(order="F"), np.asarray(b, dtype=float).ravel(order="F")
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
@@ -149,3 +149,21 @@ def test_model_on_compiled_kernel_gives_the_same_residual_and_tangent(compiled_c
         a = getattr(fast.functions, name)(x, 1.0, ref.mat)
         b = getattr(ref.functions, name)(x, 1.0, ref.mat)
         assert _rel(ca.densify(a), ca.densify(b)) < 1e-12
+
+
+def test_fast_call_matches_the_plain_call_and_reuses_its_buffers(cable_kernel):
+    from ancf_casadi.compiled import FastCall
+
+    fast = FastCall(cable_kernel.gradient)
+    u = 1e-2 * np.random.default_rng(4).standard_normal(8)
+    U, g = fast(u, GEOM, MAT)
+    U0, g0 = cable_kernel.gradient(u, GEOM, MAT)
+    assert _rel(U, U0) < 1e-15 and _rel(g, g0) < 1e-15
+    g_first = g
+    _, g = fast(2 * u, GEOM, MAT)
+    assert g is g_first  # the same array, overwritten
+    assert _rel(g, cable_kernel.gradient(2 * u, GEOM, MAT)[1]) < 1e-15
+    with pytest.raises(ValueError, match=r"^f: "):
+        FastCall(None)  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        fast(u, GEOM)  # too few arguments

@@ -1,0 +1,74 @@
+"""Shared helpers of the benchmarks: interleaved timing with medians, and the compiled model path.
+
+The machine these run on may be shared: every comparison interleaves its candidates inside each
+repetition and reports medians, so that a burst of load hits both sides and the ratios stay meaningful.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import statistics
+import sys
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import ancf_casadi as ac  # noqa: E402
+from ancf_casadi import model as model_module  # noqa: E402
+from ancf_casadi.compiled import CompiledKernel, CompileOptions, compile_kernel  # noqa: E402
+from ancf_casadi.kernel import element_kernel  # noqa: E402
+
+
+def per_call(fn: Callable[[], object], min_s: float = 0.02, max_calls: int = 10000) -> float:
+    """Seconds per call of ``fn``: called repeatedly for at least ``min_s`` (one call if it is slower)."""
+    t0 = time.perf_counter()
+    fn()
+    first = time.perf_counter() - t0
+    n = max(1, min(max_calls, int(min_s / max(first, 1e-9))))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n
+
+
+def interleaved(candidates: dict[str, Callable[[], float]], repeats: int) -> dict[str, float]:
+    """Median over ``repeats`` of each candidate's measurement, the candidates taking turns each repetition."""
+    samples: dict[str, list[float]] = {k: [] for k in candidates}
+    for _ in range(repeats):
+        for k, fn in candidates.items():
+            samples[k].append(fn())
+    return {k: statistics.median(v) for k, v in samples.items()}
+
+
+def law_of(element: str) -> ac.Law:
+    return ac.Law.ISOTROPIC if ac.get_element(element).dim == 3 else ac.Law.PLANE_STRESS
+
+
+def compiled_kernel_of(element: str, options: CompileOptions | None = None) -> CompiledKernel:
+    el = ac.get_element(element)
+    return compile_kernel(element_kernel(el, law_of(element)), options)
+
+
+@contextlib.contextmanager
+def compiled_models(kernels: dict[str, CompiledKernel]) -> Iterator[None]:
+    """Models built inside this block map the compiled kernels instead of the interpreted ones.
+
+    The hook the model needs is one argument: ``element_kernel(element, law)`` returning the compiled
+    :class:`~ancf_casadi.kernel.Kernel` (``compile_kernel(element_kernel(...)).kernel``); nothing else in
+    the model changes.  Here it is swapped in for the duration of the block.
+    """
+    original = model_module.element_kernel
+
+    def patched(el, law, quadrature=None):
+        ck = kernels.get(el.name)
+        if ck is not None and quadrature is None and law == law_of(el.name):
+            return ck.kernel
+        return original(el, law, quadrature)
+
+    model_module.element_kernel = patched
+    try:
+        yield
+    finally:
+        model_module.element_kernel = original

@@ -1,0 +1,232 @@
+"""Compiled against interpreted evaluation: element kernels, assembled residual/tangent, one dynamic step.
+
+    python benchmarks/bench_compiled.py [--repeats 7] [--opt-levels -O0 -O1 -O2 -O3] [--out ancf-out/benchmarks]
+
+Measures (seconds per call, medians of interleaved repetitions; compile times apart):
+  kernels    energy, gradient and Hessian of one element of ``cable``, ``ne`` and ``shen``: interpreted (SX
+             virtual machine) against compiled (C, loaded with ca.external); compile time per -O level for
+             ``cable`` and ``ne`` (fresh cache each), ``shen`` at the first level only;
+  assembly   the model's residual and tangent at 10/100/1000 elements of ``cable`` and ``ne``: interpreted,
+             ``kernel``: the compiled kernel mapped over the mesh (f.map(n) of an external Function; the
+             library is mesh-independent) and ``whole``: the whole mapped-and-scattered Function compiled
+             (one library per mesh);
+  step       one generalized-alpha Newton iteration of the pendulum (residual and increment): interpreted
+             (csparse), kernel-compiled (csparse outside), and the whole step compiled with casadi's sparse
+             QR (``csparse`` is not code-generatable).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from _common import compiled_kernel_of, compiled_models, interleaved, law_of, per_call
+
+import ancf_casadi as ac
+from ancf_casadi.compiled import CompileOptions, compile_function, compile_kernel
+from ancf_casadi.kernel import element_kernel
+from studies import pendulum
+
+
+def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> list[dict]:
+    rows = []
+    rng = np.random.default_rng(0)
+    for element in ("cable", "ne", "shen"):
+        el = ac.get_element(element)
+        t0 = time.perf_counter()
+        kernel = element_kernel(el, law_of(element))
+        build_s = time.perf_counter() - t0
+        u = 1e-3 * rng.standard_normal(el.n_dofs)
+        geom, mat = [0.1, 0.01, 0.01], [2e11, 0.3, 1.0]
+        for level in levels if element != "shen" else levels[:1]:
+            # cable and ne compile into a fresh folder (the compile time is measured every run); shen, whose
+            # Hessian takes minutes, into the cache (compile_s is 0 when it was already there)
+            with tempfile.TemporaryDirectory() as fresh:
+                where = cache if element == "shen" else fresh
+                ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=where))
+                compile_s = [p.compile_s for p in ck.parts]
+                cands = {}
+                for part in ("energy", "gradient", "hessian"):
+                    fi, fc = getattr(kernel, part), getattr(ck.kernel, part)
+                    cands[f"{part}_interpreted"] = lambda f=fi: per_call(lambda: f(u, geom, mat))
+                    cands[f"{part}_compiled"] = lambda f=fc: per_call(lambda: f(u, geom, mat))
+                t = interleaved(cands, repeats)
+            row = {
+                "element": element,
+                "flags": level,
+                "path": ck.path,
+                "build_s": build_s,
+                "compile_s": dict(zip(("energy", "gradient", "hessian"), compile_s, strict=True)),
+                **{k: v for k, v in t.items()},
+            }
+            rows.append(row)
+            print(
+                f"{element:5} {level}  compile E/G/H {compile_s[0]:6.2f} {compile_s[1]:6.2f} {compile_s[2]:6.2f} s  "
+                + "  ".join(
+                    f"{p} {1e6 * t[p + '_interpreted']:8.2f} -> {1e6 * t[p + '_compiled']:8.2f} us "
+                    f"({t[p + '_interpreted'] / t[p + '_compiled']:4.1f}x)"
+                    for p in ("energy", "gradient", "hessian")
+                ),
+                flush=True,
+            )
+    return rows
+
+
+def cantilever(element: str, n: int) -> ac.Model:
+    el = ac.get_element(element)
+    if el.dim == 3:
+        mat = ac.isotropic(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
+        cons, force = [ac.Clamp(at=0.0), ac.Symmetry()], (0.0, -10.0, 0.0)
+    else:
+        mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
+        cons, force = [ac.Clamp(at=0.0)], (0.0, -10.0)
+    return ac.Model(ac.Beam(el, 1.0, 0.01, 0.01, n), mat, cons, [ac.PointForce(at=1.0, value=force)])
+
+
+def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions) -> list[dict]:
+    rows = []
+    for element in ("cable", "ne"):
+        ck = compiled_kernel_of(element, options)
+        for n in sizes:
+            ref = cantilever(element, n)
+            with compiled_models({element: ck}):
+                fast = cantilever(element, n)
+                fast.functions  # noqa: B018 - built inside the block
+            x = 1e-4 * np.random.default_rng(n).standard_normal(ref.n_free)
+            fr, ff = ref.functions, fast.functions
+            row = {"element": element, "n_elements": n, "kernel_path": ck.path}
+            cands = {}
+            for name in ("residual", "tangent"):
+                t0 = time.perf_counter()
+                whole = compile_function(getattr(fr, name), options)
+                row[f"{name}_whole_compile_s"] = time.perf_counter() - t0 if not whole.cache_hit else whole.compile_s
+                row[f"{name}_whole_path"] = whole.path
+                err = float(ca.norm_inf(ca.densify(getattr(ff, name)(x, 1.0, ref.mat) - getattr(fr, name)(x, 1.0, ref.mat))))
+                row[f"{name}_kernel_abs_diff"] = err
+                for label, f in (("interpreted", getattr(fr, name)), ("kernel", getattr(ff, name)), ("whole", whole.function)):
+                    cands[f"{name}_{label}"] = lambda f=f: per_call(lambda: f(x, 1.0, ref.mat))
+            row.update(interleaved(cands, repeats))
+            rows.append(row)
+            print(
+                f"{element:5} n={n:5}  "
+                + "  ".join(
+                    f"{name} {1e3 * row[name + '_interpreted']:8.3f} ms -> kernel {1e3 * row[name + '_kernel']:8.3f} "
+                    f"/ whole {1e3 * row[name + '_whole']:8.3f} ms (compile {row[name + '_whole_compile_s']:.1f} s)"
+                    for name in ("residual", "tangent")
+                ),
+                flush=True,
+            )
+    return rows
+
+
+def alpha_step_function(model, linsol: str) -> ca.Function:
+    """The alpha-family Newton iteration of ``dynamics._System.alpha_step`` (no damping) with the linear solve
+    ``linsol``: same inputs and outputs, so it can stand in for it."""
+    f = model.functions
+    M = model.mass
+    free, fixed = model.free.tolist(), model.fixed.tolist()
+    M_ff = M[free, free]
+    M_fp = M[free, fixed] if fixed else ca.DM(len(free), 0)
+    n, npf = model.n_free, len(fixed)
+    mat = ca.MX.sym("mat", 3)
+    x1, x0, v0, a0, f0 = (ca.MX.sym(s, n) for s in ("x1", "x0", "v0", "a0", "f0"))
+    h, cf = ca.MX.sym("h"), ca.MX.sym("coef", 4)
+    up1, ap1, ap0 = (ca.MX.sym(s, npf) for s in ("up1", "ap1", "ap0"))
+    R1 = f.residual_up(x1, up1, 1.0, mat)
+    K1 = f.tangent_up(x1, up1, 1.0, mat)
+    am, af, beta, gamma = cf[0], cf[1], cf[2], cf[3]
+    a1 = (x1 - x0 - h * v0 - h**2 * (0.5 - beta) * a0) / (beta * h**2)
+    v1 = v0 + h * ((1 - gamma) * a0 + gamma * a1)
+    res = ca.MX(M_ff) @ ((1 - am) * a1 + am * a0) + (1 - af) * R1 + af * f0
+    if npf:
+        res += ca.MX(M_fp) @ ((1 - am) * ap1 + am * ap0)
+    jac = ((1 - am) / (beta * h**2)) * ca.MX(M_ff) + (1 - af) * K1
+    dx = -ca.solve(jac, res, linsol)
+    return ca.Function("alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat], [res, dx, a1, v1, R1])
+
+
+def step_args(model):
+    n, npf = model.n_free, model.fixed.size
+    rng = np.random.default_rng(3)
+    x = 1e-3 * rng.standard_normal(n)
+    return (x, x, np.zeros(n), np.zeros(n), np.zeros(n), 1e-3, ac_coefficients(), np.zeros(npf), np.zeros(npf), np.zeros(npf), model.mat)
+
+
+def ac_coefficients():
+    from ancf_casadi.solvers.dynamics import GeneralizedAlpha
+
+    return GeneralizedAlpha(0.8).coefficients()
+
+
+def bench_step(repeats: int, options: CompileOptions) -> list[dict]:
+    from ancf_casadi.solvers.dynamics import _System
+
+    rows = []
+    for element, n in (("cable", 10), ("cable", 40), ("ne", 10)):
+        ck = compiled_kernel_of(element, options)
+        model = pendulum.build(element, n)
+        interp = _System(model, None).alpha_step
+        with compiled_models({element: ck}):
+            kmodel = pendulum.build(element, n)
+            kstep = _System(kmodel, None).alpha_step
+        t0 = time.perf_counter()
+        whole = compile_function(alpha_step_function(model, "qr"), options)
+        compile_s = time.perf_counter() - t0
+        args = step_args(model)
+        dx_ref = np.asarray(interp(*args)[1]).ravel()
+        diffs = {
+            label: float(np.max(np.abs(np.asarray(f(*args)[1]).ravel() - dx_ref)) / np.max(np.abs(dx_ref)))
+            for label, f in (("kernel", kstep), ("whole", whole.function))
+        }
+        t = interleaved(
+            {
+                "interpreted": lambda: per_call(lambda: interp(*args)),
+                "kernel": lambda: per_call(lambda: kstep(*args)),
+                "whole": lambda: per_call(lambda: whole.function(*args)),
+            },
+            repeats,
+        )
+        row = {"element": element, "n_elements": n, "whole_path": whole.path, "whole_compile_s": compile_s}
+        row.update({f"{k}_s": v for k, v in t.items()}, rel_diff=diffs)
+        rows.append(row)
+        print(
+            f"step {element:5} n={n:3}  interpreted {1e6 * t['interpreted']:8.1f} us  kernel-compiled "
+            f"{1e6 * t['kernel']:8.1f} us  whole compiled (qr) {1e6 * t['whole']:8.1f} us "
+            f"(compile {compile_s:.1f} s, {whole.path})  rel. diff of dx {diffs}",
+            flush=True,
+        )
+    return rows
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser()
+    p.add_argument("--repeats", type=int, default=7)
+    p.add_argument("--opt-levels", nargs="+", default=["-O1", "-O2", "-O3"])
+    p.add_argument("--flags", default="-O1", help="the level of the compiled path in the assembly and step runs")
+    p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
+    p.add_argument("--parts", nargs="+", default=["kernels", "assembly", "step"])
+    p.add_argument("--cache-dir", default=None)
+    p.add_argument("--out", type=Path, default=Path("ancf-out") / "benchmarks")
+    args = p.parse_args(argv)
+    options = CompileOptions(flags=(args.flags,), cache_dir=args.cache_dir)
+    results = {}
+    if "kernels" in args.parts:
+        results["kernels"] = bench_kernels(args.repeats, tuple(args.opt_levels), args.cache_dir)
+    if "assembly" in args.parts:
+        results["assembly"] = bench_assembly(args.repeats, tuple(args.sizes), options)
+    if "step" in args.parts:
+        results["step"] = bench_step(args.repeats, options)
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "compiled.json"
+    path.write_text(json.dumps(results, indent=2))
+    print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
