@@ -28,9 +28,11 @@ import numpy as np
 from _common import compiled_kernel_of, compiled_models, interleaved, law_of, per_call
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions, compile_function, compile_kernel
+from ancf_casadi.compiled import CompileOptions, compile_function, compile_kernel, path_of
 from ancf_casadi.kernel import element_kernel
 from studies import pendulum
+
+GEOM, MAT = [0.1, 0.01, 0.01], [2e11, 0.3, 1.0]
 
 
 def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> list[dict]:
@@ -42,7 +44,6 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> l
         kernel = element_kernel(el, law_of(element))
         build_s = time.perf_counter() - t0
         u = 1e-3 * rng.standard_normal(el.n_dofs)
-        geom, mat = [0.1, 0.01, 0.01], [2e11, 0.3, 1.0]
         for level in levels if element != "shen" else levels[:1]:
             # cable and ne compile into a fresh folder (the compile time is measured every run); shen, whose
             # Hessian takes minutes, into the cache (compile_s is 0 when it was already there)
@@ -53,8 +54,8 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> l
                 cands = {}
                 for part in ("energy", "gradient", "hessian"):
                     fi, fc = getattr(kernel, part), getattr(ck.kernel, part)
-                    cands[f"{part}_interpreted"] = lambda f=fi: per_call(lambda: f(u, geom, mat))
-                    cands[f"{part}_compiled"] = lambda f=fc: per_call(lambda: f(u, geom, mat))
+                    cands[f"{part}_interpreted"] = lambda f=fi, u=u: per_call(lambda: f(u, GEOM, MAT))
+                    cands[f"{part}_compiled"] = lambda f=fc, u=u: per_call(lambda: f(u, GEOM, MAT))
                 t = interleaved(cands, repeats)
             row = {
                 "element": element,
@@ -106,9 +107,15 @@ def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions
                 whole = compile_function(getattr(fr, name), options)
                 row[f"{name}_whole_compile_s"] = time.perf_counter() - t0 if not whole.cache_hit else whole.compile_s
                 row[f"{name}_whole_path"] = whole.path
-                err = float(ca.norm_inf(ca.densify(getattr(ff, name)(x, 1.0, ref.mat) - getattr(fr, name)(x, 1.0, ref.mat))))
+                err = float(
+                    ca.norm_inf(ca.densify(getattr(ff, name)(x, 1.0, ref.mat) - getattr(fr, name)(x, 1.0, ref.mat)))
+                )
                 row[f"{name}_kernel_abs_diff"] = err
-                for label, f in (("interpreted", getattr(fr, name)), ("kernel", getattr(ff, name)), ("whole", whole.function)):
+                for label, f in (
+                    ("interpreted", getattr(fr, name)),
+                    ("kernel", getattr(ff, name)),
+                    ("whole", whole.function),
+                ):
                     cands[f"{name}_{label}"] = lambda f=f: per_call(lambda: f(x, 1.0, ref.mat))
             row.update(interleaved(cands, repeats))
             rows.append(row)
@@ -154,7 +161,19 @@ def step_args(model):
     n, npf = model.n_free, model.fixed.size
     rng = np.random.default_rng(3)
     x = 1e-3 * rng.standard_normal(n)
-    return (x, x, np.zeros(n), np.zeros(n), np.zeros(n), 1e-3, ac_coefficients(), np.zeros(npf), np.zeros(npf), np.zeros(npf), model.mat)
+    return (
+        x,
+        x,
+        np.zeros(n),
+        np.zeros(n),
+        np.zeros(n),
+        1e-3,
+        ac_coefficients(),
+        np.zeros(npf),
+        np.zeros(npf),
+        np.zeros(npf),
+        model.mat,
+    )
 
 
 def ac_coefficients():
@@ -185,13 +204,13 @@ def bench_step(repeats: int, options: CompileOptions) -> list[dict]:
         }
         t = interleaved(
             {
-                "interpreted": lambda: per_call(lambda: interp(*args)),
-                "kernel": lambda: per_call(lambda: kstep(*args)),
-                "whole": lambda: per_call(lambda: whole.function(*args)),
+                label: (lambda f=f, a=args: per_call(lambda: f(*a)))
+                for label, f in (("interpreted", interp), ("kernel", kstep), ("whole", whole.function))
             },
             repeats,
         )
-        row = {"element": element, "n_elements": n, "whole_path": whole.path, "whole_compile_s": compile_s}
+        row = {"element": element, "n_elements": n, "kernel_path": path_of(kstep), "whole_path": whole.path}
+        row["whole_compile_s"] = compile_s
         row.update({f"{k}_s": v for k, v in t.items()}, rel_diff=diffs)
         rows.append(row)
         print(

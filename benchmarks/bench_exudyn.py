@@ -1,0 +1,409 @@
+"""ancf_casadi against Exudyn on the same scenes, in one process, interleaved, medians; build apart from solve.
+
+    pip install -e ".[bench]"   # exudyn; without it the Exudyn column is skipped
+    python benchmarks/bench_exudyn.py [--repeats 5] [--sizes 10 100 1000 10000] [--quick] [--readme]
+
+Scenes (the table of the speed issue):
+  static   cantilever L = 1, h = w = 0.01, E = 2e11, dead tip force 10 N: ``cable`` Newton at 10..10^4 elements
+           against ANCFCable2D; ``ne`` against ANCFBeam (3D, 9 coordinates per node) at 100 elements.  Accuracy:
+           tip deflection against the inextensible elastica (``analytic.cantilever_elastica``, P L^2/EI = 0.06).
+  pendulum paper Table 7: pinned, released horizontal, 1 s, dt = 1e-3, generalized-alpha rho_inf = 0.8;
+           ``cable`` 10 / 40 against ANCFCable2D, ``ne`` 10 against ANCFBeam.  Accuracy: tip position at
+           t = 1 s against a fine run (``cable``, 40 elements, dt = 2.5e-4, ours).
+Ours runs three ways: ``interpreted`` (the library as it is), ``fastcall`` (the same Functions called through
+casadi's buffer interface, no DM conversion per call) and ``compiled`` (element kernels compiled and mapped,
+or the whole dynamic step compiled with sparse QR, each called through the buffer interface).  Compile time
+is reported apart (zero on a warm cache).  Writes benchmarks/results/exudyn.json and, with --readme, the
+table between the markers in benchmarks/README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import time
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from _common import compiled_kernel_of, compiled_models
+from bench_compiled import alpha_step_function
+
+import ancf_casadi as ac
+from ancf_casadi.analytic import cantilever_elastica
+from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, path_of
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, _System, simulate
+from studies import pendulum
+
+try:
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+    from exudyn.beams import GenerateStraightLineANCFCable2D
+except ImportError:  # the Exudyn column is skipped
+    exu = None
+
+warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"(exudyn|__main__|bench_exudyn)")
+HERE = Path(__file__).resolve().parent
+L, H, W, E, NU, F = 1.0, 0.01, 0.01, 2e11, 0.3, 10.0
+EI = E * W * H**3 / 12
+# pendulum (paper Table 7)
+PL, PH, PW, PE, PRHO, G = 1.0, 0.01, 0.1, 2e6, 7750.0, 9.81
+
+
+def median_of(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+# ---- ours ------------------------------------------------------------------------------------------
+def static_model(element: str, n: int) -> ac.Model:
+    mat = ac.plane_stress(E=E, nu=NU, shear_factor=ac.paper_shear_factor(NU))
+    return ac.Model(ac.Beam(element, L, H, W, n), mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=L, value=(0.0, -F))])
+
+
+def tip_uy(model: ac.Model, x) -> float:
+    ref, _ = model.point(model.q_ref, L)
+    return float(model.point(model.full(x), L)[0][1] - ref[1])
+
+
+class OursStatic:
+    """One static scene of ours: ``way`` in interpreted / fastcall / compiled."""
+
+    def __init__(self, element: str, n: int, way: str, kernels: dict):
+        t0 = time.perf_counter()
+        if way == "compiled":
+            with compiled_models(kernels):
+                self.model = static_model(element, n)
+                self.model.functions  # noqa: B018 - built with the compiled kernels
+        else:
+            self.model = static_model(element, n)
+            self.model.functions  # noqa: B018
+        self.prepared = ac.Newton().prepare(self.model)
+        if way != "interpreted":
+            self.prepared.step = FastCall(self.model.functions.newton_step)
+        self.build_s = time.perf_counter() - t0
+        self.path = path_of(self.model.functions.newton_step)
+        self.result = None
+
+    def solve(self) -> None:
+        self.result = self.prepared.solve(self.model.x_ref, 1.0)
+
+    def report(self) -> dict:
+        return {"tip_uy": tip_uy(self.model, self.result.x), "iterations": self.result.iterations}
+
+
+def pendulum_reference() -> np.ndarray:
+    model = pendulum.build("cable", 40)
+    tr = simulate(model, GeneralizedAlpha(0.8), t_end=1.0, dt=2.5e-4, store_every=4000)
+    return model.point(tr.q(len(tr.t) - 1), PL)[0]
+
+
+class OursPendulum:
+    def __init__(self, element: str, n: int, way: str, kernels: dict, options: CompileOptions):
+        t0 = time.perf_counter()
+        self.compile_s = 0.0
+        if way == "compiled":
+            with compiled_models(kernels):
+                self.model = pendulum.build(element, n)
+                self.system = _System(self.model, None)
+            tc = time.perf_counter()
+            step = compile_function(alpha_step_function(self.model, "qr"), options)
+            force = compile_function(self.system.force, options)
+            self.compile_s = time.perf_counter() - tc if not (step.cache_hit and force.cache_hit) else 0.0
+            self.path = f"{step.path} step, {force.path} force"
+            self.system.alpha_step, self.system.force = FastCall(step.function), FastCall(force.function)
+        else:
+            self.model = pendulum.build(element, n)
+            self.system = _System(self.model, None)
+            self.path = "interpreted"
+            if way == "fastcall":
+                self.system.alpha_step = FastCall(self.system.alpha_step)
+                self.system.force = FastCall(self.system.force)
+        self.build_s = time.perf_counter() - t0 - self.compile_s
+        self.traj = None
+
+    def solve(self) -> None:
+        self.traj = simulate(
+            self.model, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3, store_every=1000, system=self.system
+        )
+
+    def report(self) -> dict:
+        tr = self.traj
+        tip = self.model.point(tr.q(len(tr.t) - 1), PL)[0]
+        return {"tip": [float(v) for v in tip[:2]], "status": tr.status.value, "iterations": tr.newton_iterations}
+
+
+# ---- Exudyn ----------------------------------------------------------------------------------------
+def _settings(dynamic: bool, sparse: bool):
+    s = exu.SimulationSettings()
+    s.solutionSettings.writeSolutionToFile = False
+    s.displayComputationTime = False
+    s.displayStatistics = False
+    s.linearSolverType = exu.LinearSolverType.EigenSparse if sparse else exu.LinearSolverType.EXUdense
+    if dynamic:
+        s.timeIntegration.endTime = 1.0
+        s.timeIntegration.numberOfSteps = 1000
+        s.timeIntegration.verboseMode = 0
+        s.timeIntegration.generalizedAlpha.spectralRadius = 0.8
+    else:
+        s.staticSolver.verboseMode = 0
+    return s
+
+
+def _ground_coordinates(mbs, node: int, coords) -> None:
+    ground = mbs.AddNode(eii.NodePointGround(referenceCoordinates=[0, 0, 0]))
+    mg = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+    for c in coords:
+        m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
+        mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mg, m]))
+
+
+def _beam3d(mbs, n: int, length: float, h: float, w: float, e: float, rho: float):
+    """n ObjectANCFBeam elements along X (in-plane bending about Z uses EI_z = E w h^3 / 12)."""
+    g = e / (2 * (1 + NU))
+    k = ac.paper_shear_factor(NU)
+    area, iz, iy = h * w, w * h**3 / 12, h * w**3 / 12
+    a, b = max(h, w), min(h, w)
+    j = a * b**3 * (1 / 3 - 0.21 * b / a * (1 - b**4 / (12 * a**4)))
+    sec = exu.BeamSection()
+    sec.stiffnessMatrix = np.diag([e * area, k * g * area, k * g * area, g * j, e * iy, e * iz])
+    sec.massPerLength = rho * area
+    sec.inertia = rho * np.diag([iy + iz, iy, iz])
+    le = length / n
+    nodes = [
+        mbs.AddNode(eii.NodePointSlope23(referenceCoordinates=[i * le, 0, 0, 0, 1, 0, 0, 0, 1])) for i in range(n + 1)
+    ]
+    bodies = [
+        mbs.AddObject(eii.ObjectANCFBeam(nodeNumbers=[nodes[i], nodes[i + 1]], length=le, sectionData=sec))
+        for i in range(n)
+    ]
+    return nodes, bodies
+
+
+class ExudynStatic:
+    def __init__(self, element: str, n: int):
+        t0 = time.perf_counter()
+        self.sc = exu.SystemContainer()
+        mbs = self.mbs = self.sc.AddSystem()
+        if element == "cable":
+            tmpl = eii.ObjectANCFCable2D(massPerLength=1.0, bendingStiffness=EI, axialStiffness=E * H * W)
+            info = GenerateStraightLineANCFCable2D(
+                mbs, [0, 0, 0], [L, 0, 0], n, tmpl, fixedConstraintsNode0=[1, 1, 1, 1]
+            )
+            self.tip = info[0][-1]
+        else:
+            nodes, _ = _beam3d(mbs, n, L, H, W, E, 7850.0)
+            _ground_coordinates(mbs, nodes[0], range(9))
+            self.tip = nodes[-1]
+        m = mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=self.tip))
+        mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, -F, 0]))
+        mbs.Assemble()
+        self.settings = _settings(False, sparse=n >= 50)
+        self.build_s = time.perf_counter() - t0
+        self.path = f"Exudyn {exu.__version__} ({'EigenSparse' if n >= 50 else 'dense'})"
+
+    def solve(self) -> None:
+        self.mbs.systemData.SetODE2Coordinates(
+            self.mbs.systemData.GetODE2Coordinates(exu.ConfigurationType.Reference) * 0,
+            exu.ConfigurationType.Initial,
+        )
+        exu.SolveStatic(self.mbs, self.settings)
+
+    def report(self) -> dict:
+        return {"tip_uy": float(self.mbs.GetNodeOutput(self.tip, exu.OutputVariableType.Displacement)[1])}
+
+
+class ExudynPendulum:
+    def __init__(self, element: str, n: int):
+        t0 = time.perf_counter()
+        self.sc = exu.SystemContainer()
+        mbs = self.mbs = self.sc.AddSystem()
+        if element == "cable":
+            tmpl = eii.ObjectANCFCable2D(
+                massPerLength=PRHO * PH * PW, bendingStiffness=PE * PW * PH**3 / 12, axialStiffness=PE * PH * PW
+            )
+            info = GenerateStraightLineANCFCable2D(
+                mbs, [0, 0, 0], [PL, 0, 0], n, tmpl, massProportionalLoad=[0, -G, 0], fixedConstraintsNode0=[1, 1, 0, 0]
+            )
+            self.tip = info[0][-1]
+        else:
+            nodes, bodies = _beam3d(mbs, n, PL, PH, PW, PE, PRHO)
+            _ground_coordinates(mbs, nodes[0], range(3))
+            for b in bodies:
+                mm = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=b))
+                mbs.AddLoad(eii.LoadMassProportional(markerNumber=mm, loadVector=[0, -G, 0]))
+            self.tip = nodes[-1]
+        mbs.Assemble()
+        self.settings = _settings(True, sparse=False)
+        self.build_s = time.perf_counter() - t0
+        self.path = f"Exudyn {exu.__version__} (dense)"
+
+    def solve(self) -> None:
+        exu.SolveDynamic(self.mbs, self.settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+
+    def report(self) -> dict:
+        pos = self.mbs.GetNodeOutput(self.tip, exu.OutputVariableType.Position)
+        return {"tip": [float(pos[0]), float(pos[1])]}
+
+
+# ---- the runs --------------------------------------------------------------------------------------
+def run_scene(label: str, makers: dict, repeats: int) -> dict:
+    """Build each candidate, then time their solves interleaved (medians)."""
+    built = {}
+    for way, make in makers.items():
+        try:
+            built[way] = make()
+        except Exception as err:  # noqa: BLE001 - a failing candidate is reported, not fatal
+            print(f"  {label} {way}: build failed: {err}", flush=True)
+    samples: dict[str, list[float]] = {k: [] for k in built}
+    for _ in range(repeats):
+        for way, obj in built.items():
+            t0 = time.perf_counter()
+            obj.solve()
+            samples[way].append(time.perf_counter() - t0)
+    out = {}
+    for way, obj in built.items():
+        out[way] = {
+            "solve_s": float(np.median(samples[way])),
+            "solve_s_all": samples[way],
+            "build_s": obj.build_s,
+            "compile_s": getattr(obj, "compile_s", 0.0),
+            "path": obj.path,
+            **obj.report(),
+        }
+    return out
+
+
+def fit_exponent(ns, ts) -> float:
+    return float(np.polyfit(np.log(ns), np.log(ts), 1)[0])
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser()
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000, 10000])
+    p.add_argument("--flags", default="-O1")
+    p.add_argument("--cache-dir", default=None)
+    p.add_argument("--parts", nargs="+", default=["static", "pendulum"])
+    p.add_argument("--readme", action="store_true", help="write the table into benchmarks/README.md")
+    p.add_argument("--out", type=Path, default=HERE / "results" / "exudyn.json")
+    args = p.parse_args(argv)
+    options = CompileOptions(flags=(args.flags,), cache_dir=args.cache_dir)
+    t0 = time.perf_counter()
+    kernels = {el: compiled_kernel_of(el, options) for el in ("cable", "ne")}
+    kernel_compile_s = time.perf_counter() - t0
+    print(f"compiled kernels: {', '.join(f'{k} {v.path}' for k, v in kernels.items())} ({kernel_compile_s:.1f} s)")
+    results = {
+        "machine": f"{platform.node()} {platform.processor() or platform.machine()}",
+        "casadi": ca.CasadiMeta.version(),
+        "exudyn": exu.__version__ if exu else None,
+        "repeats": args.repeats,
+        "flags": args.flags,
+        "kernel_compile_s": kernel_compile_s,
+        "scenes": [],
+    }
+    alpha = F * L**2 / EI
+    ref_uy = cantilever_elastica(alpha).uy * L  # negative: along the load
+    if "static" in args.parts:
+        scenes = [("cable", n) for n in args.sizes] + [("ne", 100)]
+        for element, n in scenes:
+            makers = {
+                way: (lambda element=element, n=n, way=way: OursStatic(element, n, way, kernels))
+                for way in ("interpreted", "fastcall", "compiled")
+            }
+            if exu is not None:
+                makers["exudyn"] = lambda element=element, n=n: ExudynStatic(element, n)
+            reps = args.repeats if n <= 1000 else max(3, args.repeats // 2 + 1)
+            res = run_scene(f"static {element} {n}", makers, reps)
+            for r in res.values():
+                r["error"] = abs(r["tip_uy"] - ref_uy)
+            results["scenes"].append({"scene": "static", "element": element, "n_elements": n, "runs": res})
+            print_scene(results["scenes"][-1])
+    if "pendulum" in args.parts:
+        tr0 = time.perf_counter()
+        ref = pendulum_reference()
+        print(f"pendulum reference tip at 1 s {ref} ({time.perf_counter() - tr0:.1f} s)")
+        results["pendulum_reference_tip"] = [float(v) for v in ref[:2]]
+        for element, n in (("cable", 10), ("cable", 40), ("ne", 10)):
+            makers = {
+                way: (lambda element=element, n=n, way=way: OursPendulum(element, n, way, kernels, options))
+                for way in ("interpreted", "fastcall", "compiled")
+            }
+            if exu is not None:
+                makers["exudyn"] = lambda element=element, n=n: ExudynPendulum(element, n)
+            res = run_scene(f"pendulum {element} {n}", makers, args.repeats)
+            for r in res.values():
+                r["error"] = float(math.hypot(r["tip"][0] - ref[0], r["tip"][1] - ref[1]))
+            results["scenes"].append({"scene": "pendulum", "element": element, "n_elements": n, "runs": res})
+            print_scene(results["scenes"][-1])
+    statics = [s for s in results["scenes"] if s["scene"] == "static" and s["element"] == "cable"]
+    if len(statics) >= 2:
+        ns = [s["n_elements"] for s in statics]
+        results["scaling_exponent"] = {
+            way: fit_exponent(ns, [s["runs"][way]["solve_s"] for s in statics])
+            for way in statics[0]["runs"]
+            if all(way in s["runs"] for s in statics)
+        }
+        print("fitted exponent t ~ n^k (static cable):", results["scaling_exponent"])
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(results, indent=2))
+    print(args.out)
+    if args.readme:
+        write_readme(results)
+    return 0
+
+
+def print_scene(s: dict) -> None:
+    runs = s["runs"]
+    ex = runs.get("exudyn", {}).get("solve_s")
+    parts = []
+    for way, r in runs.items():
+        ratio = f" ({r['solve_s'] / ex:.2f}x)" if ex and way != "exudyn" else ""
+        parts.append(f"{way} {1e3 * r['solve_s']:.1f} ms{ratio} err {r['error']:.1e}")
+    print(f"{s['scene']} {s['element']} {s['n_elements']}: " + "; ".join(parts), flush=True)
+
+
+def table(results: dict) -> str:
+    ways = ("interpreted", "fastcall", "compiled", "exudyn")
+    lines = [
+        "| scene | elements | "
+        + " | ".join(f"{w} (s)" for w in ways)
+        + " | compiled / Exudyn | error: "
+        + " / ".join(ways)
+        + " |",
+        "|---|---|" + "---|" * (len(ways) + 2),
+    ]
+    for s in results["scenes"]:
+        r = s["runs"]
+        cells = [f"{r[w]['solve_s']:.4g}" if w in r else "-" for w in ways]
+        ratio = f"{r['compiled']['solve_s'] / r['exudyn']['solve_s']:.2f}" if "compiled" in r and "exudyn" in r else "-"
+        errs = " / ".join(f"{r[w]['error']:.1e}" if w in r else "-" for w in ways)
+        name = f"{s['scene']} `{s['element']}`" + (" vs ANCFBeam" if s["element"] == "ne" else " vs ANCFCable2D")
+        lines.append(f"| {name} | {s['n_elements']} | " + " | ".join(cells) + f" | {ratio} | {errs} |")
+    if "scaling_exponent" in results:
+        lines.append("")
+        lines.append(
+            "Fitted exponent of the static solve time, t ~ n^k over the cable meshes: "
+            + ", ".join(f"{k} {v:.2f}" for k, v in results["scaling_exponent"].items())
+        )
+    return "\n".join(lines)
+
+
+def write_readme(results: dict) -> None:
+    path = HERE / "README.md"
+    text = path.read_text()
+    start, end = "<!-- exudyn-table:start -->", "<!-- exudyn-table:end -->"
+    head, rest = text.split(start)
+    _, tail = rest.split(end)
+    path.write_text(head + start + "\n" + table(results) + "\n" + end + tail)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
