@@ -22,6 +22,7 @@ import logging
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import dataclass, replace
@@ -127,7 +128,9 @@ def _build(f: ca.Function, exe: str, flags: tuple[str, ...], target: Path, timeo
         cg.generate(tmp + os.sep)
         src = Path(tmp) / f"{name}.c"
         lib = Path(tmp) / target.name
-        cmd = [exe, *flags, "-shared", "-fPIC", "-o", str(lib), str(src), "-lm"]
+        # on Linux, refuse a library with undefined symbols at link time rather than at call time
+        no_undefined = ["-Wl,-z,defs"] if sys.platform.startswith("linux") else []
+        cmd = [exe, *flags, "-shared", "-fPIC", *no_undefined, "-o", str(lib), str(src), "-lm"]
         proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
         if proc.returncode != 0:
             raise RuntimeError(f"{' '.join(cmd[:1] + list(flags))} failed: {proc.stderr.strip()[:500]}")
@@ -146,6 +149,9 @@ def compile_function(f: ca.Function, options: CompileOptions | None = None) -> C
         return Compiled(f, INTERPRETED, reason="compiling switched off (CompileOptions.enabled)")
     if disabled_by_env():
         return Compiled(f, INTERPRETED, reason=f"compiling switched off ({ENV_DISABLE})")
+    if path_of(f) == COMPILED:
+        # generated code would call the loaded libraries' symbols without linking them: refuse, do not crash
+        return _interpreted(f, "it calls Functions loaded from libraries; compile the interpreted original")
     exe = shutil.which(opt.compiler_name())
     if exe is None:
         return _interpreted(f, f"no C compiler {opt.compiler_name()!r} found")

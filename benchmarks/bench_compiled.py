@@ -28,7 +28,7 @@ import numpy as np
 from _common import compiled_kernel_of, compiled_models, interleaved, law_of, per_call
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions, compile_function, compile_kernel, path_of
+from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, compile_kernel, path_of
 from ancf_casadi.kernel import element_kernel
 from studies import pendulum
 
@@ -102,32 +102,40 @@ def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions
             fr, ff = ref.functions, fast.functions
             row = {"element": element, "n_elements": n, "kernel_path": ck.path}
             cands = {}
+            # the whole Function is one library per mesh; ne's takes minutes to compile, so only its first mesh
+            whole_too = element == "cable" or n == sizes[0]
             for name in ("residual", "tangent"):
-                t0 = time.perf_counter()
-                whole = compile_function(getattr(fr, name), options)
-                row[f"{name}_whole_compile_s"] = time.perf_counter() - t0 if not whole.cache_hit else whole.compile_s
-                row[f"{name}_whole_path"] = whole.path
-                err = float(
-                    ca.norm_inf(ca.densify(getattr(ff, name)(x, 1.0, ref.mat) - getattr(fr, name)(x, 1.0, ref.mat)))
+                fi, fk = getattr(fr, name), getattr(ff, name)
+                row[f"{name}_kernel_abs_diff"] = float(
+                    ca.norm_inf(ca.densify(fk(x, 1.0, ref.mat) - fi(x, 1.0, ref.mat)))
                 )
-                row[f"{name}_kernel_abs_diff"] = err
-                for label, f in (
-                    ("interpreted", getattr(fr, name)),
-                    ("kernel", getattr(ff, name)),
-                    ("whole", whole.function),
-                ):
-                    cands[f"{name}_{label}"] = lambda f=f: per_call(lambda: f(x, 1.0, ref.mat))
+                variants = [
+                    ("interpreted", fi),
+                    ("interpreted_fastcall", FastCall(fi)),
+                    ("kernel", fk),
+                    ("kernel_fastcall", FastCall(fk)),
+                ]
+                if whole_too:
+                    t0 = time.perf_counter()
+                    whole = compile_function(fi, options)
+                    row[f"{name}_whole_compile_s"] = time.perf_counter() - t0 if not whole.cache_hit else 0.0
+                    row[f"{name}_whole_path"] = whole.path
+                    variants.append(("whole_fastcall", FastCall(whole.function)))
+                for label, f in variants:
+                    cands[f"{name}_{label}"] = lambda f=f, x=x, m=ref.mat: per_call(lambda: f(x, 1.0, m))
             row.update(interleaved(cands, repeats))
             rows.append(row)
-            print(
-                f"{element:5} n={n:5}  "
-                + "  ".join(
-                    f"{name} {1e3 * row[name + '_interpreted']:8.3f} ms -> kernel {1e3 * row[name + '_kernel']:8.3f} "
-                    f"/ whole {1e3 * row[name + '_whole']:8.3f} ms (compile {row[name + '_whole_compile_s']:.1f} s)"
-                    for name in ("residual", "tangent")
-                ),
-                flush=True,
-            )
+            for name in ("residual", "tangent"):
+                print(
+                    f"{element:5} n={n:5} {name:8} "
+                    + "  ".join(
+                        f"{k[len(name) + 1 :]} {1e3 * v:8.3f} ms"
+                        for k, v in row.items()
+                        if k.startswith(name + "_") and isinstance(v, float) and not k.endswith(("_s", "_diff"))
+                    )
+                    + (f"  (whole compile {row[name + '_whole_compile_s']:.1f} s)" if whole_too else ""),
+                    flush=True,
+                )
     return rows
 
 

@@ -99,20 +99,23 @@ class OursStatic:
         return {"tip_uy": tip_uy(self.model, self.result.x), "iterations": self.result.iterations}
 
 
-def pendulum_reference() -> np.ndarray:
-    model = pendulum.build("cable", 40)
-    tr = simulate(model, GeneralizedAlpha(0.8), t_end=1.0, dt=2.5e-4, store_every=4000)
-    return model.point(tr.q(len(tr.t) - 1), PL)[0]
+def pendulum_reference(kernels: dict, options: CompileOptions, dt: float) -> np.ndarray:
+    """Tip at t = 1 s of the fine run: ``cable``, 40 elements, step ``dt``."""
+    ref = OursPendulum("cable", 40, "compiled", kernels, options, dt=dt)
+    ref.solve()
+    return ref.model.point(ref.traj.q(len(ref.traj.t) - 1), PL)[0]
 
 
 class OursPendulum:
-    def __init__(self, element: str, n: int, way: str, kernels: dict, options: CompileOptions):
+    def __init__(self, element: str, n: int, way: str, kernels: dict, options: CompileOptions, dt: float = 1e-3):
         t0 = time.perf_counter()
+        self.dt = dt
         self.compile_s = 0.0
         if way == "compiled":
-            with compiled_models(kernels):
-                self.model = pendulum.build(element, n)
-                self.system = _System(self.model, None)
+            # the whole step is generated from the interpreted graphs (the element kernel inlined once, the
+            # element loop in C); code that calls already loaded libraries cannot be compiled again
+            self.model = pendulum.build(element, n)
+            self.system = _System(self.model, None)
             tc = time.perf_counter()
             step = compile_function(alpha_step_function(self.model, "qr"), options)
             force = compile_function(self.system.force, options)
@@ -131,7 +134,12 @@ class OursPendulum:
 
     def solve(self) -> None:
         self.traj = simulate(
-            self.model, GeneralizedAlpha(0.8), t_end=1.0, dt=1e-3, store_every=1000, system=self.system
+            self.model,
+            GeneralizedAlpha(0.8),
+            t_end=1.0,
+            dt=self.dt,
+            store_every=round(1.0 / self.dt),
+            system=self.system,
         )
 
     def report(self) -> dict:
@@ -292,6 +300,8 @@ def main(argv=None) -> int:
     p.add_argument("--flags", default="-O1")
     p.add_argument("--cache-dir", default=None)
     p.add_argument("--parts", nargs="+", default=["static", "pendulum"])
+    p.add_argument("--pendulum", nargs="+", default=["cable:10", "cable:40", "ne:10"], help="element:n scenes")
+    p.add_argument("--reference-dt", type=float, default=2.5e-4)
     p.add_argument("--readme", action="store_true", help="write the table into benchmarks/README.md")
     p.add_argument("--out", type=Path, default=HERE / "results" / "exudyn.json")
     args = p.parse_args(argv)
@@ -328,10 +338,10 @@ def main(argv=None) -> int:
             print_scene(results["scenes"][-1])
     if "pendulum" in args.parts:
         tr0 = time.perf_counter()
-        ref = pendulum_reference()
+        ref = pendulum_reference(kernels, options, args.reference_dt)
         print(f"pendulum reference tip at 1 s {ref} ({time.perf_counter() - tr0:.1f} s)")
         results["pendulum_reference_tip"] = [float(v) for v in ref[:2]]
-        for element, n in (("cable", 10), ("cable", 40), ("ne", 10)):
+        for element, n in ((e, int(k)) for e, k in (sc.split(":") for sc in args.pendulum)):
             makers = {
                 way: (lambda element=element, n=n, way=way: OursPendulum(element, n, way, kernels, options))
                 for way in ("interpreted", "fastcall", "compiled")

@@ -167,3 +167,13 @@ def test_fast_call_matches_the_plain_call_and_reuses_its_buffers(cable_kernel):
         FastCall(None)  # type: ignore[arg-type]
     with pytest.raises(ValueError):
         fast(u, GEOM)  # too few arguments
+
+
+@needs_cc
+def test_a_function_calling_a_loaded_library_is_not_compiled_again(compiled_cable, tmp_path):
+    # its generated code would reference the library's symbols unlinked: the process died at the first call
+    u = ca.MX.sym("u", 8, 3)
+    outer = ca.Function("outer", [u], [ca.sum2(compiled_cable.kernel.energy.map(3)(u, GEOM, MAT))])
+    res = compile_function(outer, CompileOptions(cache_dir=str(tmp_path)))
+    assert res.path == INTERPRETED and res.function is outer and "libraries" in res.reason
+    assert not list(tmp_path.glob("*.so"))
