@@ -1,6 +1,6 @@
 """Compiled against interpreted evaluation: element kernels, assembled residual/tangent, one dynamic step.
 
-    python benchmarks/bench_compiled.py [--repeats 7] [--opt-levels -O0 -O1 -O2 -O3] [--out ancf-out/benchmarks]
+    python benchmarks/bench_compiled.py [--repeats 5] [--opt-levels 0 1 2 3] [--opt 1] [--out benchmarks/results]
 
 Measures (seconds per call, medians of interleaved repetitions; compile times apart):
   kernels    energy, gradient and Hessian of one element of ``cable``, ``ne`` and ``shen``: interpreted (SX
@@ -232,18 +232,18 @@ def bench_step(repeats: int, options: CompileOptions) -> list[dict]:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
-    p.add_argument("--repeats", type=int, default=7)
-    p.add_argument("--opt-levels", nargs="+", default=["-O1", "-O2", "-O3"])
-    p.add_argument("--flags", default="-O1", help="the level of the compiled path in the assembly and step runs")
+    p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--opt-levels", nargs="+", default=["0", "1", "2", "3"], help="gcc -O levels of the kernel sweep")
+    p.add_argument("--opt", default="1", help="the -O level of the compiled path in the assembly and step runs")
     p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
     p.add_argument("--parts", nargs="+", default=["kernels", "assembly", "step"])
     p.add_argument("--cache-dir", default=None)
-    p.add_argument("--out", type=Path, default=Path("ancf-out") / "benchmarks")
+    p.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
     args = p.parse_args(argv)
-    options = CompileOptions(flags=(args.flags,), cache_dir=args.cache_dir)
+    options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir)
     results = {}
     if "kernels" in args.parts:
-        results["kernels"] = bench_kernels(args.repeats, tuple(args.opt_levels), args.cache_dir)
+        results["kernels"] = bench_kernels(args.repeats, tuple(f"-O{k}" for k in args.opt_levels), args.cache_dir)
     if "assembly" in args.parts:
         results["assembly"] = bench_assembly(args.repeats, tuple(args.sizes), options)
     if "step" in args.parts:

@@ -297,7 +297,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000, 10000])
-    p.add_argument("--flags", default="-O1")
+    p.add_argument("--opt", default="1", help="gcc -O level of the compiled path")
     p.add_argument("--cache-dir", default=None)
     p.add_argument("--parts", nargs="+", default=["static", "pendulum"])
     p.add_argument("--pendulum", nargs="+", default=["cable:10", "cable:40", "ne:10"], help="element:n scenes")
@@ -305,7 +305,7 @@ def main(argv=None) -> int:
     p.add_argument("--readme", action="store_true", help="write the table into benchmarks/README.md")
     p.add_argument("--out", type=Path, default=HERE / "results" / "exudyn.json")
     args = p.parse_args(argv)
-    options = CompileOptions(flags=(args.flags,), cache_dir=args.cache_dir)
+    options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir)
     t0 = time.perf_counter()
     kernels = {el: compiled_kernel_of(el, options) for el in ("cable", "ne")}
     kernel_compile_s = time.perf_counter() - t0
@@ -315,7 +315,7 @@ def main(argv=None) -> int:
         "casadi": ca.CasadiMeta.version(),
         "exudyn": exu.__version__ if exu else None,
         "repeats": args.repeats,
-        "flags": args.flags,
+        "flags": f"-O{args.opt}",
         "kernel_compile_s": kernel_compile_s,
         "scenes": [],
     }
