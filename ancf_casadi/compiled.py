@@ -213,7 +213,8 @@ class FastCall:
 
     A plain ``f(x, ...)`` from Python converts every argument and result (about 0.1-0.3 ms a call, whatever
     ``f`` computes); here the inputs are copied into preallocated arrays and the results are written into
-    preallocated arrays (the nonzeros of a sparse result, column-major).  The returned arrays are reused
+    preallocated arrays (the nonzeros of a sparse result, column-major).  Inputs are dense: a matrix is
+    passed by columns.  The returned arrays are reused
     by the next call: copy what must outlive it.
     """
 
@@ -231,6 +232,7 @@ class FastCall:
 
     def __call__(self, *args) -> list[np.ndarray]:
         for buf, a in zip(self.inputs, args, strict=True):
-            buf[:] = a
+            if a is not buf:  # an input written in place into ``inputs[i]`` is not copied
+                buf[:] = np.ravel(a, order="F") if np.ndim(a) > 1 else a  # a matrix input by columns
         self._trigger()
         return self.outputs

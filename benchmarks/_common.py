@@ -21,7 +21,7 @@ from ancf_casadi.compiled import CompiledKernel, CompileOptions, compile_kernel 
 from ancf_casadi.kernel import element_kernel  # noqa: E402
 
 
-def per_call(fn: Callable[[], object], min_s: float = 0.02, max_calls: int = 10000) -> float:
+def per_call(fn: Callable[[], object], min_s: float = 0.1, max_calls: int = 100000) -> float:
     """Seconds per call of ``fn``: called repeatedly for at least ``min_s`` (one call if it is slower)."""
     t0 = time.perf_counter()
     fn()

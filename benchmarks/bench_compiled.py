@@ -32,7 +32,14 @@ from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, com
 from ancf_casadi.kernel import element_kernel
 from studies import pendulum
 
-GEOM, MAT = [0.1, 0.01, 0.01], [2e11, 0.3, 1.0]
+GEOM, MAT = np.array([0.1, 0.01, 0.01]), np.array([2e11, 0.3, 1.0])
+N_MAPPED = 1000  # elements of the mapped kernel timing
+
+
+def mapped(f: ca.Function, n: int) -> ca.Function:
+    """``f(u, geom, mat)`` mapped over ``n`` columns of ``u``, geometry and material shared (as in the model)."""
+    u, geom, mat = ca.MX.sym("u", f.size1_in(0), n), ca.MX.sym("geom", 3), ca.MX.sym("mat", 3)
+    return ca.Function(f"{f.name()}_x{n}", [u, geom, mat], f.map(n).call([u, geom, mat]))
 
 
 def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> list[dict]:
@@ -52,10 +59,16 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> l
                 ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=where))
                 compile_s = [p.compile_s for p in ck.parts]
                 cands = {}
+                um = np.tile(u[:, None], (1, N_MAPPED))
                 for part in ("energy", "gradient", "hessian"):
                     fi, fc = getattr(kernel, part), getattr(ck.kernel, part)
-                    cands[f"{part}_interpreted"] = lambda f=fi, u=u: per_call(lambda: f(u, GEOM, MAT))
-                    cands[f"{part}_compiled"] = lambda f=fc, u=u: per_call(lambda: f(u, GEOM, MAT))
+                    for label, f in (("interpreted", fi), ("compiled", fc)):
+                        one, many = FastCall(f), FastCall(mapped(f, N_MAPPED))
+                        cands[f"{part}_{label}"] = lambda c=one, u=u: per_call(lambda: c(u, GEOM, MAT))
+                        cands[f"{part}_{label}_mapped"] = lambda c=many, u=um: (
+                            per_call(lambda: c(u, GEOM, MAT)) / N_MAPPED
+                        )
+                        cands[f"{part}_{label}_plaincall"] = lambda f=f, u=u: per_call(lambda: f(u, GEOM, MAT))
                 t = interleaved(cands, repeats)
             row = {
                 "element": element,
@@ -69,8 +82,9 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> l
             print(
                 f"{element:5} {level}  compile E/G/H {compile_s[0]:6.2f} {compile_s[1]:6.2f} {compile_s[2]:6.2f} s  "
                 + "  ".join(
-                    f"{p} {1e6 * t[p + '_interpreted']:8.2f} -> {1e6 * t[p + '_compiled']:8.2f} us "
-                    f"({t[p + '_interpreted'] / t[p + '_compiled']:4.1f}x)"
+                    f"{p} {1e6 * t[p + '_interpreted']:7.2f} -> {1e6 * t[p + '_compiled']:7.2f} us "
+                    f"(mapped, per element {1e6 * t[p + '_interpreted_mapped']:7.2f} -> "
+                    f"{1e6 * t[p + '_compiled_mapped']:7.2f} us)"
                     for p in ("energy", "gradient", "hessian")
                 ),
                 flush=True,
@@ -230,6 +244,77 @@ def bench_step(repeats: int, options: CompileOptions) -> list[dict]:
     return rows
 
 
+def tables(results: dict) -> str:
+    us = 1e6
+    out = []
+    if "kernels" in results:
+        out += [
+            "Element kernels, one element, microseconds per call through the buffer interface (in brackets: per "
+            f"element of the kernel mapped over {N_MAPPED} elements); compile time of energy + gradient + Hessian.",
+            "",
+            "| element | flags | compile (s) | energy | gradient | Hessian | Hessian speed-up (mapped) |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for r in results["kernels"]:
+            cells = [
+                f"{us * r[p + '_interpreted']:.1f} -> {us * r[p + '_compiled']:.1f} "
+                f"({us * r[p + '_interpreted_mapped']:.2f} -> {us * r[p + '_compiled_mapped']:.2f})"
+                for p in ("energy", "gradient", "hessian")
+            ]
+            comp = sum(r["compile_s"].values())
+            ratio = r["hessian_interpreted_mapped"] / r["hessian_compiled_mapped"]
+            out.append(f"| `{r['element']}` | {r['flags']} | {comp:.1f} | " + " | ".join(cells) + f" | {ratio:.1f}x |")
+        out.append("")
+    if "assembly" in results:
+        out += [
+            "Assembled residual and tangent of the static cantilever, milliseconds per call: interpreted (plain "
+            "call / buffer), compiled kernel mapped (plain / buffer), whole Function compiled (buffer; one "
+            "library per mesh, compile time in brackets).",
+            "",
+            "| element | n | what | interpreted | interp. buffer | kernel compiled | kernel buffer | whole compiled |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in results["assembly"]:
+            for name in ("residual", "tangent"):
+                whole = (
+                    f"{1e3 * r[name + '_whole_fastcall']:.3f} ({r[name + '_whole_compile_s']:.0f} s)"
+                    if name + "_whole_fastcall" in r
+                    else "-"
+                )
+                out.append(
+                    f"| `{r['element']}` | {r['n_elements']} | {name} | "
+                    + " | ".join(
+                        f"{1e3 * r[f'{name}_{k}']:.3f}"
+                        for k in ("interpreted", "interpreted_fastcall", "kernel", "kernel_fastcall")
+                    )
+                    + f" | {whole} |"
+                )
+        out.append("")
+    if "step" in results:
+        out += [
+            "One generalized-alpha Newton iteration of the pendulum (residual, Jacobian, solve), microseconds per "
+            "plain call: interpreted (csparse), kernel compiled (csparse outside), whole step compiled (sparse QR).",
+            "",
+            "| element | n | interpreted | kernel compiled | whole compiled | compile (s) |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in results["step"]:
+            out.append(
+                f"| `{r['element']}` | {r['n_elements']} | {us * r['interpreted_s']:.0f} | {us * r['kernel_s']:.0f} | "
+                f"{us * r['whole_s']:.0f} | {r['whole_compile_s']:.1f} |"
+            )
+    return "\n".join(out)
+
+
+def write_readme(results: dict) -> None:
+    path = Path(__file__).resolve().parent / "README.md"
+    text = path.read_text()
+    start, end = "<!-- compiled-table:start -->", "<!-- compiled-table:end -->"
+    head, rest = text.split(start)
+    _, tail = rest.split(end)
+    path.write_text(head + start + "\n" + tables(results) + "\n" + end + tail)
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--repeats", type=int, default=5)
@@ -238,6 +323,7 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
     p.add_argument("--parts", nargs="+", default=["kernels", "assembly", "step"])
     p.add_argument("--cache-dir", default=None)
+    p.add_argument("--readme", action="store_true", help="write the tables into benchmarks/README.md")
     p.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
     args = p.parse_args(argv)
     options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir)
@@ -248,6 +334,8 @@ def main(argv=None) -> int:
         results["assembly"] = bench_assembly(args.repeats, tuple(args.sizes), options)
     if "step" in args.parts:
         results["step"] = bench_step(args.repeats, options)
+    if args.readme:
+        write_readme(results)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "compiled.json"
     path.write_text(json.dumps(results, indent=2))
