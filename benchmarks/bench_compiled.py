@@ -18,8 +18,8 @@ Measures (seconds per call, medians of interleaved repetitions; compile times ap
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
-import tempfile
 import time
 from pathlib import Path
 
@@ -42,7 +42,7 @@ def mapped(f: ca.Function, n: int) -> ca.Function:
     return ca.Function(f"{f.name()}_x{n}", [u, geom, mat], f.map(n).call([u, geom, mat]))
 
 
-def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> list[dict]:
+def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None, levels_of: dict) -> list[dict]:
     rows = []
     rng = np.random.default_rng(0)
     for element in ("cable", "ne", "shen"):
@@ -51,12 +51,11 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None) -> l
         kernel = element_kernel(el, law_of(element))
         build_s = time.perf_counter() - t0
         u = 1e-3 * rng.standard_normal(el.n_dofs)
-        for level in levels if element != "shen" else levels[:1]:
-            # cable and ne compile into a fresh folder (the compile time is measured every run); shen, whose
-            # Hessian takes minutes, into the cache (compile_s is 0 when it was already there)
-            with tempfile.TemporaryDirectory() as fresh:
-                where = cache if element == "shen" else fresh
-                ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=where))
+        for level in levels_of.get(element, levels):
+            # into the cache: compile_s is the time of this run's compile, 0 when the library was there (the
+            # compile-time sweep of a cold cache is benchmarks/results/compile_sweep.log)
+            with contextlib.nullcontext():
+                ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=cache))
                 compile_s = [p.compile_s for p in ck.parts]
                 cands = {}
                 um = np.tile(u[:, None], (1, N_MAPPED))
@@ -329,7 +328,12 @@ def main(argv=None) -> int:
     options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir)
     results = {}
     if "kernels" in args.parts:
-        results["kernels"] = bench_kernels(args.repeats, tuple(f"-O{k}" for k in args.opt_levels), args.cache_dir)
+        results["kernels"] = bench_kernels(
+            args.repeats,
+            tuple(f"-O{k}" for k in args.opt_levels),
+            args.cache_dir,
+            {"ne": ("-O0", "-O1"), "shen": ("-O0",)},  # their Hessians take minutes (shen: 10 min at -O0)
+        )
     if "assembly" in args.parts:
         results["assembly"] = bench_assembly(args.repeats, tuple(args.sizes), options)
     if "step" in args.parts:

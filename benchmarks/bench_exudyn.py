@@ -214,8 +214,11 @@ class ExudynStatic:
         mbs.AddLoad(eii.LoadForceVector(markerNumber=m, loadVector=[0, -F, 0]))
         mbs.Assemble()
         self.settings = _settings(False, sparse=n >= 50)
-        self.build_s = time.perf_counter() - t0
         self.path = f"Exudyn {exu.__version__} ({'EigenSparse' if n >= 50 else 'dense'})"
+        if n >= 1000:  # its default relative tolerance 1e-8 lies below the round-off floor: Newton never stops
+            self.settings.staticSolver.newton.relativeTolerance = 1e-5
+            self.path += ", relativeTolerance 1e-5"
+        self.build_s = time.perf_counter() - t0
 
     def solve(self) -> None:
         self.mbs.systemData.SetODE2Coordinates(
@@ -272,9 +275,14 @@ def run_scene(label: str, makers: dict, repeats: int) -> dict:
             print(f"  {label} {way}: build failed: {err}", flush=True)
     samples: dict[str, list[float]] = {k: [] for k in built}
     for _ in range(repeats):
-        for way, obj in built.items():
+        for way, obj in list(built.items()):
             t0 = time.perf_counter()
-            obj.solve()
+            try:
+                obj.solve()
+            except Exception as err:  # noqa: BLE001 - a failing solve is reported, not fatal
+                print(f"  {label} {way}: solve failed: {str(err)[:200]}", flush=True)
+                del built[way]
+                continue
             samples[way].append(time.perf_counter() - t0)
     out = {}
     for way, obj in built.items():
