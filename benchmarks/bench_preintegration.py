@@ -118,7 +118,8 @@ def run(element_name: str, repeats: int) -> dict:
     }
     for name in ("energy", "gradient", "hessian"):
         print(
-            f"{element_name} {name:8}: Gauss {row['instructions_gauss'][name]:6} instr. {1e6 * t[name + '_gauss']:8.1f} us"
+            f"{element_name} {name:8}: Gauss {row['instructions_gauss'][name]:6} instr. "
+            f"{1e6 * t[name + '_gauss']:8.1f} us"
             f"  pre-integrated {row['instructions_pre'][name]:6} instr. {1e6 * t[name + '_pre']:8.1f} us"
             f"  ({t[name + '_gauss'] / t[name + '_pre']:.1f}x)  rel. diff {diffs[name]:.1e}",
             flush=True,
