@@ -21,6 +21,7 @@ import hashlib
 import logging
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -131,9 +132,18 @@ def _build(f: ca.Function, exe: str, flags: tuple[str, ...], target: Path, timeo
         # on Linux, refuse a library with undefined symbols at link time rather than at call time
         no_undefined = ["-Wl,-z,defs"] if sys.platform.startswith("linux") else []
         cmd = [exe, *flags, "-shared", "-fPIC", *no_undefined, "-o", str(lib), str(src), "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout_s, check=False)
+        # its own process group, so that a timeout ends the compiler proper (cc1) too, not only the driver
+        with subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        ) as proc:
+            try:
+                _, stderr = proc.communicate(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.communicate()
+                raise
         if proc.returncode != 0:
-            raise RuntimeError(f"{' '.join(cmd[:1] + list(flags))} failed: {proc.stderr.strip()[:500]}")
+            raise RuntimeError(f"{' '.join(cmd[:1] + list(flags))} failed: {stderr.strip()[:500]}")
         os.replace(lib, target)
 
 

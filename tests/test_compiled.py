@@ -177,3 +177,21 @@ def test_a_function_calling_a_loaded_library_is_not_compiled_again(compiled_cabl
     res = compile_function(outer, CompileOptions(cache_dir=str(tmp_path)))
     assert res.path == INTERPRETED and res.function is outer and "libraries" in res.reason
     assert not list(tmp_path.glob("*.so"))
+
+
+@needs_cc
+def test_a_compile_past_its_timeout_falls_back_and_leaves_no_compiler_running(cable_kernel, tmp_path):
+    # a compiler that never finishes, with a child of its own (as cc runs cc1): both must be ended
+    pidfile = tmp_path / "child.pid"
+    slow = tmp_path / "slow-cc"
+    slow.write_text(f'#!/bin/sh\nsleep 60 &\necho $! > "{pidfile}"\nwait\n')
+    slow.chmod(slow.stat().st_mode | stat.S_IXUSR)
+    opt = CompileOptions(cache_dir=str(tmp_path / "cache"), compiler=str(slow), timeout_s=1.0)
+    res = compile_function(cable_kernel.energy, opt)
+    assert res.path == INTERPRETED and "failed" in res.reason
+    child = int(pidfile.read_text())
+    time.sleep(0.2)
+    stat_file = f"/proc/{child}/stat"
+    if os.path.exists(stat_file):  # killed but not yet reaped by its new parent: a zombie
+        state = open(stat_file).read().rsplit(")", 1)[1].split()[0]
+        assert state in ("Z", "X"), f"the compiler's child is still running (state {state})"
