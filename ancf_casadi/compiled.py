@@ -236,9 +236,9 @@ class FastCall:
         self.outputs = [np.zeros(f.nnz_out(i)) for i in range(f.n_out())]
         self._buffer, self._trigger = f.buffer()
         for i, a in enumerate(self.inputs):
-            self._buffer.set_arg(i, memoryview(a))
+            self._buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]
         for i, r in enumerate(self.outputs):
-            self._buffer.set_res(i, memoryview(r))
+            self._buffer.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]
 
     def __call__(self, *args) -> list[np.ndarray]:
         for buf, a in zip(self.inputs, args, strict=True):
