@@ -176,6 +176,17 @@ def fit_exponent(ns, ts) -> float:
     return float(np.polyfit(np.log(ns), np.log(ts), 1)[0])
 
 
+def scaling(results: dict) -> dict:
+    """Fitted exponent k of t ~ n^k of each way over the static cable meshes it solved (and their range)."""
+    statics = [s for s in results["scenes"] if s["scene"] == "static" and s["element"] == "cable"]
+    out = {}
+    for way in ("interpreted", "fastcall", "compiled", "exudyn"):
+        pts = [(s["n_elements"], s["runs"][way]["solve_s"]) for s in statics if way in s["runs"]]
+        if len(pts) >= 2:
+            out[way] = {"exponent": fit_exponent(*zip(*pts, strict=True)), "n": [p[0] for p in pts]}
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--repeats", type=int, default=5)
@@ -236,15 +247,8 @@ def main(argv=None) -> int:
                 r["error"] = float(math.hypot(r["tip"][0] - ref[0], r["tip"][1] - ref[1]))
             results["scenes"].append({"scene": "pendulum", "element": element, "n_elements": n, "runs": res})
             print_scene(results["scenes"][-1])
-    statics = [s for s in results["scenes"] if s["scene"] == "static" and s["element"] == "cable"]
-    if len(statics) >= 2:
-        ns = [s["n_elements"] for s in statics]
-        results["scaling_exponent"] = {
-            way: fit_exponent(ns, [s["runs"][way]["solve_s"] for s in statics])
-            for way in statics[0]["runs"]
-            if all(way in s["runs"] for s in statics)
-        }
-        print("fitted exponent t ~ n^k (static cable):", results["scaling_exponent"])
+    results["scaling_exponent"] = scaling(results)
+    print("fitted exponent t ~ n^k (static cable):", results["scaling_exponent"])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2))
     print(args.out)
@@ -284,7 +288,9 @@ def table(results: dict) -> str:
         lines.append("")
         lines.append(
             "Fitted exponent of the static solve time, t ~ n^k over the cable meshes: "
-            + ", ".join(f"{k} {v:.2f}" for k, v in results["scaling_exponent"].items())
+            + ", ".join(
+                f"{k} {v['exponent']:.2f} ({v['n'][0]} to {v['n'][-1]})" for k, v in results["scaling_exponent"].items()
+            )
         )
     return "\n".join(lines)
 
