@@ -150,6 +150,10 @@ def model_functions(model: Model) -> ModelFunctions:
     q = ca.DM(model.q_ref) + u
     # elastic part: the element kernel mapped over the mesh, scattered
     kernel = element_kernel(el, model.material.law, measure=model.material.measure)
+    if model.compiled is not None:
+        from .compiled import compile_kernel
+
+        kernel = compile_kernel(kernel, model.compiled).kernel
     ue = ca.reshape(u[dofs.element_dofs().ravel().tolist()], n_e, n_el)
     geom = ca.DM(beam.geom)
 

@@ -15,6 +15,7 @@ from functools import cached_property
 import numpy as np
 
 from .assembly import ModelFunctions, Scatter, mass_matrix, model_functions
+from .compiled import CompileOptions
 from .constraints import Support
 from .dofs import DofMap
 from .energies import check_measure
@@ -45,6 +46,10 @@ class Model:
             names a model parameter (a symbolic input of the Functions, default value 1).
         threads: evaluate the element kernels on this many threads (worth it for large elements such as
             ``shen``: about 1.9x on 2 cores; the small planar kernels are faster serial).
+        compiled: compile the element kernel (energy, gradient, Hessian of one element) to C and map the
+            library over the mesh (:mod:`ancf_casadi.compiled`: cached on disk, the interpreted kernel as
+            fallback); 6-7x faster assembled tangents at 1000 elements, a compile of 4-20 s once per
+            machine for the planar elements (``shen`` is not worth it).  None: interpreted.
     """
 
     beam: Beam
@@ -52,6 +57,7 @@ class Model:
     constraints: tuple = ()
     loads: tuple = ()
     threads: int = 1
+    compiled: CompileOptions | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.beam, Beam):
@@ -60,6 +66,8 @@ class Model:
             raise ValueError(f"material: expected a Material, got {type(self.material).__name__}")
         object.__setattr__(self, "constraints", tuple(self.constraints))
         object.__setattr__(self, "loads", tuple(self.loads))
+        if self.compiled is not None and not isinstance(self.compiled, CompileOptions):
+            raise ValueError(f"compiled: expected CompileOptions or None, got {self.compiled!r}")
         if isinstance(self.threads, bool) or not isinstance(self.threads, int) or self.threads < 1:
             raise ValueError(f"threads: must be a positive integer, got {self.threads!r}")
         el = self.beam.element

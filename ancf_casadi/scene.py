@@ -84,9 +84,9 @@ class Scene:
         if not self.preloads:
             return None
         m = self.model
-        pre = Model(m.beam, m.material, m.constraints, self.preloads, m.threads)
+        pre = Model(m.beam, m.material, m.constraints, self.preloads, m.threads, m.compiled)
         loaded = solve_static(pre, Ipopt())
-        return solve_static(Model(m.beam, m.material, m.constraints, (), m.threads), Ipopt(), x0=loaded.x).x
+        return solve_static(Model(m.beam, m.material, m.constraints, (), m.threads, m.compiled), Ipopt(), x0=loaded.x).x
 
 
 def _reraise(where: str, exc: ValueError, keys: dict[str, str]) -> SceneError:
