@@ -283,7 +283,7 @@ def _run_static(scene, a, x0, out: Path, caught: list) -> int:
     from .solvers.statics import Ipopt, Stepping, solve_static
 
     budget = time_budget(scene.model, a)
-    solver = replace(a.solver, max_time=min(a.solver.max_time, budget / 3)) if isinstance(a.solver, Ipopt) else a.solver
+    solver = replace(a.solver, max_time=min(a.solver.max_time, budget / 4)) if isinstance(a.solver, Ipopt) else a.solver
     try:
         sol = solve_static(
             scene.model, solver, lam=a.lambda_end, steps=a.steps, x0=x0, stepping=Stepping(max_time=budget)

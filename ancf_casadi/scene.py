@@ -298,16 +298,16 @@ def scene_from_dict(data: dict) -> Scene:
     return Scene(model, analysis, tuple(preloads))
 
 
-# a scene's static solve ends within this many seconds, or 20 times the size estimate if that is longer
-MIN_TIME_BUDGET_S = 45.0
+# a scene's static solve ends within this many seconds, or 3 times the size estimate if that is longer
+MIN_TIME_BUDGET_S = 40.0
 
 
 def time_budget(model: Model, analysis: StaticAnalysis) -> float:
     """The wall-time bound of a scene's static solve: ``analysis.max_time``, or else the larger of
-    :data:`MIN_TIME_BUDGET_S` and 20 times the estimated time (:func:`ancf_casadi.diagnostics.estimate`)."""
+    :data:`MIN_TIME_BUDGET_S` and 3 times the estimated time (:func:`ancf_casadi.diagnostics.estimate`)."""
     if analysis.max_time is not None:
         return analysis.max_time
-    return max(MIN_TIME_BUDGET_S, 20.0 * diagnostics.estimate(model, load_steps=analysis.steps).seconds)
+    return max(MIN_TIME_BUDGET_S, 3.0 * diagnostics.estimate(model, load_steps=analysis.steps).seconds)
 
 
 SIZE_KEYS = {"steps": "analysis.steps", "dt": "analysis.dt", "n_elements": "beam.elements"}

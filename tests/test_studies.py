@@ -76,3 +76,33 @@ def test_shipped_scenes_reproduce_the_paper(scene, paper, tmp_path):
     assert res.returncode == 0, res.stderr
     result = json.loads((tmp_path / "result.json").read_text())
     assert abs(result["tip"]["displacement"][1] - paper) < 5e-8
+
+
+# the fast runs of every study, by the test module that runs them
+SMOKE_TESTED = {
+    "test_studies": {"table2", "table3", "table5"},
+    "test_continuation": {"elastica", "rollup", "snapthrough", "table5_path"},
+    "test_dynamics": {"cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"},
+    "test_spatial": {"ne3d_locking", "cantilever3d", "princeton", "spinup3d"},
+    "test_control": {"identify", "shape_control"},
+    "test_selection": {"work_precision"},
+}
+
+
+def test_every_registered_study_has_the_study_interface_and_a_smoke_test():
+    """Every module of the studies package with a TITLE is registered (``ancf-casadi study NAME``), has the
+    study interface, and is run (``fast=True``) by one of the parametrised smoke tests."""
+    import importlib
+    from importlib.metadata import entry_points
+    from pathlib import Path
+
+    import ancf_casadi_studies
+
+    registered = {ep.name: ep.value for ep in entry_points(group="ancf_casadi.studies")}
+    folder = Path(ancf_casadi_studies.__file__).parent
+    modules = {p.stem for p in folder.glob("*.py") if not p.stem.startswith("_") and "\nTITLE = " in p.read_text()}
+    assert set(registered) == modules
+    for name, target in registered.items():
+        module = importlib.import_module(target)
+        assert module.NAME == name and module.TITLE and callable(module.run) and callable(module.save)
+    assert set(registered) == set().union(*SMOKE_TESTED.values())
