@@ -323,9 +323,10 @@ def _check_runnable(model: Model, analysis, preloaded: bool) -> None:
             diagnostics.check_size(model, time_steps=math.ceil(analysis.t_end / analysis.dt))
         elif isinstance(analysis, StaticAnalysis):
             diagnostics.check_size(model, load_steps=analysis.steps)
+            diagnostics.check_precision(model)
         else:
-            steps = getattr(analysis.method, "steps", 1)
-            diagnostics.check_size(model, load_steps=steps)
+            diagnostics.check_size(model, load_steps=getattr(analysis.method, "steps", 1))
+            diagnostics.check_precision(model)
     except ValueError as exc:
         param, _, rest = str(exc).partition(":")
         if param == "constraints":

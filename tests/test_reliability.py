@@ -329,3 +329,21 @@ def test_single_threaded_blas_restores_the_thread_count():
         assert getter() == 1
         assert np.linalg.eigvalsh(A)[0] == pytest.approx(1.0)
     assert getter() == before
+
+
+def test_a_mesh_beyond_double_precision_is_refused_before_solving():
+    """10^5 slender cubic cables: the round-off of the scaled residual (about 11 E I / L^2 by the bound,
+    0.15 measured) swamps the load (0.06): both solvers once ended on noise (tip -1.2e-4 m for -0.02 m)
+    after minutes.  Refused at once, naming n_elements; 10^4 elements (bound 1.1e-2) are accepted."""
+    from ancf_casadi.diagnostics import roundoff_estimate
+    from ancf_casadi.solvers.ipopt import roundoff_floor
+
+    def model(n):
+        beam = ac.Beam("cable", 1.0, 0.01, 0.01, n)
+        return ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)], [ac.PointForce(1.0, (0.0, -10.0))])
+
+    small = model(200)
+    assert roundoff_estimate(small) == pytest.approx(roundoff_floor(small), rel=1e-2)  # interior rows
+    assert roundoff_estimate(model(10_000)) == pytest.approx(1.07e-2, rel=0.02)
+    with pytest.raises(ValueError, match=r"^n_elements: .*beyond double precision"):
+        ac.solve_static(model(100_000), ac.Newton())

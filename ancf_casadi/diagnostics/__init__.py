@@ -2,15 +2,19 @@
 
 * :mod:`.supports` — rigid-body motions that the supports leave free (a static solve would be singular);
 * :mod:`.size` — estimated memory and time against this machine, with a refusal and a warning limit;
+* :mod:`.precision` — the round-off floor of the scaled residual against the mesh (double precision);
 * :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings.
 """
 
+from .precision import MAX_FLOOR, WARN_FLOOR, check_precision, roundoff_estimate
 from .sanity import DENSE_LIMIT, STRAIN_LIMIT, STRETCH_LIMIT, Sanity, assess, assess_state, max_strain, stability
 from .size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
 from .supports import SupportWarning, check_supports, free_rigid_motions, rigid_modes
 
 __all__ = [
     "DENSE_LIMIT",
+    "MAX_FLOOR",
+    "WARN_FLOOR",
     "STRAIN_LIMIT",
     "STRETCH_LIMIT",
     "Sanity",
@@ -19,6 +23,7 @@ __all__ = [
     "SupportWarning",
     "assess",
     "assess_state",
+    "check_precision",
     "check_size",
     "check_supports",
     "estimate",
@@ -26,5 +31,6 @@ __all__ = [
     "machine_memory",
     "max_strain",
     "rigid_modes",
+    "roundoff_estimate",
     "stability",
 ]

@@ -196,6 +196,7 @@ def solve_static(
     if prepared is None:
         diagnostics.check_size(model, load_steps=steps)
         diagnostics.check_supports(model)
+        diagnostics.check_precision(model)
         prepared = solver.prepare(model)
     build_s = time.perf_counter() - t0
     x = np.zeros(model.n_free) if x0 is None else np.asarray(x0, dtype=float).copy()
