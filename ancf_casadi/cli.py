@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .auto import AutoModel
+from .auto import apply as apply_choice
 from .elements import ELEMENTS
 from .results import pad3, point, summary
 from .solution import SolveError, StaticSolution, Status
@@ -139,7 +141,7 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     }, rows
 
 
-def _run_dynamic(scene, a, x0, out: Path, caught: list) -> int:
+def _run_dynamic(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
     """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
     from .solvers.dynamics import simulate
 
@@ -179,7 +181,7 @@ def _run_dynamic(scene, a, x0, out: Path, caught: list) -> int:
         "build_s": tr.build_s,
         "solve_s": tr.wall_s,
     }
-    _write_result(out, result, caught)
+    _write_result(out, result, caught, chosen)
     if not tr.ok:
         sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
         return 1
@@ -207,7 +209,10 @@ def check_out(out: Path) -> Path:
     return out
 
 
-def _write_result(out: Path, result: dict, caught: list) -> None:
+def _write_result(out: Path, result: dict, caught: list, chosen: dict | None = None) -> None:
+    if chosen is not None:
+        result["model"] = chosen
+        result["estimated_error"] = {"value": chosen["estimated_error"], "refers_to": chosen.get("quantity", "tip")}
     result["warnings"] = list(dict.fromkeys([*result.get("warnings", []), *(str(w.message) for w in caught)]))
     out.mkdir(parents=True, exist_ok=True)
     (out / "result.json").write_text(json.dumps(result, indent=2))
@@ -231,6 +236,18 @@ def cmd_solve(args) -> int:
             check_out(out)
         except (SceneError, OutError) as exc:
             return _fail(str(exc))
+        request = scene.auto
+        if args.tol is not None or args.rtol is not None:
+            try:
+                request = AutoModel(args.tol, args.rtol)
+            except ValueError as exc:
+                return _fail(str(exc))
+        chosen = None
+        if request is not None:
+            try:
+                scene, chosen = apply_choice(scene, request)
+            except ValueError as exc:
+                return _fail(f"model: {exc}")
         try:
             x0 = scene.start()
         except SolveError as exc:
@@ -240,10 +257,10 @@ def cmd_solve(args) -> int:
         a = scene.analysis
         try:
             if isinstance(a, DynamicAnalysis):
-                return _run_dynamic(scene, a, x0, out, caught)
+                return _run_dynamic(scene, a, x0, out, caught, chosen)
             if isinstance(a, PathAnalysis):
-                return _run_path(scene, a, x0, out, caught)
-            return _run_static(scene, a, x0, out, caught)
+                return _run_path(scene, a, x0, out, caught, chosen)
+            return _run_static(scene, a, x0, out, caught, chosen)
         except Exception as exc:  # a defect, not a user error: say so in one line and keep a status
             log.debug("unexpected failure", exc_info=True)
             _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
@@ -256,7 +273,7 @@ def _first_line(exc: BaseException) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
-def _run_path(scene, a, x0, out: Path, caught: list) -> int:
+def _run_path(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
     from .solvers.continuation import continue_path
 
     path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
@@ -269,14 +286,14 @@ def _run_path(scene, a, x0, out: Path, caught: list) -> int:
                 f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
                 f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
             )
-    _write_result(out, result, caught)
+    _write_result(out, result, caught, chosen)
     if not path.status.ok:
         sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
         return 1
     return 0
 
 
-def _run_static(scene, a, x0, out: Path, caught: list) -> int:
+def _run_static(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
     from dataclasses import replace
 
     from .scene import time_budget
@@ -298,7 +315,7 @@ def _run_static(scene, a, x0, out: Path, caught: list) -> int:
         code = 1
     elif code == 0:
         result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
-    _write_result(out, result, caught)
+    _write_result(out, result, caught, chosen)
     return code
 
 
@@ -316,6 +333,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("solve", help="run a scene file")
     p.add_argument("scene")
+    p.add_argument("--tol", type=float, help="choose element and mesh so that the tip's estimated error is below TOL m")
+    p.add_argument("--rtol", type=float, help="the same, relative to the tip displacement")
     p.add_argument("--out", default="ancf-out")
     p.set_defaults(func=cmd_solve)
     return parser

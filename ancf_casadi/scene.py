@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import diagnostics
+from .auto import TEMPLATE_ELEMENT, TEMPLATE_ELEMENTS, AutoModel, from_table
 from .constraints import SUPPORTS
 from .loads import LOADS
 from .materials import Material, paper_shear_factor
@@ -78,6 +79,7 @@ class Scene:
     model: Model
     analysis: StaticAnalysis | PathAnalysis | DynamicAnalysis
     preloads: tuple = ()
+    auto: AutoModel | None = None  # choose element and mesh to a tolerance ([model] auto = true)
 
     def start(self) -> np.ndarray | None:
         """The initial unknowns: None (the reference) or the state left by the preloads."""
@@ -110,13 +112,12 @@ def _table(data: dict, name: str, allowed: set[str], required: Set[str] = frozen
     return data
 
 
-def _beam(data: dict) -> Beam:
-    d = _table(
-        data,
-        "beam",
-        {"element", "length", "height", "width", "elements"},
-        {"element", "length", "height", "width", "elements"},
-    )
+def _beam(data: dict, template: str | None = None) -> Beam:
+    """The beam; with a ``template`` element (a model chosen to a tolerance) element and mesh may be omitted."""
+    required = {"length", "height", "width"} | (set() if template else {"element", "elements"})
+    d = _table(data, "beam", {"element", "length", "height", "width", "elements"}, required)
+    if template:  # the selection replaces element and mesh: a template serves
+        d = {"element": template, "elements": TEMPLATE_ELEMENTS} | d
     try:
         return Beam(d["element"], d["length"], d["height"], d["width"], d["elements"])
     except ValueError as exc:
@@ -267,8 +268,18 @@ def _analysis(data: dict) -> StaticAnalysis | PathAnalysis | DynamicAnalysis:
 
 def scene_from_dict(data: dict) -> Scene:
     """Build and validate a scene from parsed TOML."""
-    _table(data, "scene", {"beam", "material", "constraint", "load", "preload", "analysis"}, {"beam", "material"})
-    beam = _beam(data["beam"])
+    _table(
+        data, "scene", {"beam", "material", "constraint", "load", "preload", "analysis", "model"}, {"beam", "material"}
+    )
+    try:
+        auto = from_table(data.get("model", {}))
+    except ValueError as exc:
+        raise SceneError(str(exc)) from None
+    template = None
+    if auto is not None:
+        spatial = isinstance(data["material"], dict) and data["material"].get("law") == "isotropic"
+        template = TEMPLATE_ELEMENT[3 if spatial else 2]
+    beam = _beam(data["beam"], template)
     material = _material(data["material"])
     constraints = [_constraint(i, c) for i, c in enumerate(_list(data.get("constraint", []), "constraint"))]
     loads = [_load(i, ld) for i, ld in enumerate(_list(data.get("load", []), "load"))]
@@ -295,7 +306,7 @@ def scene_from_dict(data: dict) -> Scene:
     model = _model(beam, material, constraints, loads, "load")
     _model(beam, material, constraints, preloads, "preload")
     _check_runnable(model, analysis, bool(preloads))
-    return Scene(model, analysis, tuple(preloads))
+    return Scene(model, analysis, tuple(preloads), auto)
 
 
 # a scene's static solve ends within this many seconds, or 3 times the size estimate if that is longer

@@ -177,7 +177,9 @@ def _cases(n: int, seed: int = 20261214):
     return out
 
 
-ERROR_LINE = re.compile(r"^ancf-casadi: error: (scene|beam|material|constraint|load|preload|analysis|out)\S*: \S")
+ERROR_LINE = re.compile(
+    r"^ancf-casadi: error: (scene|beam|material|constraint|load|preload|analysis|model|out|tol|rtol)\S*: \S"
+)
 
 
 def check_outcome(code: int, stderr: str, out: Path) -> None:
