@@ -16,7 +16,7 @@ from .constraints import SUPPORTS, Clamp, ClampPreset, Pin, Prescribed, Rotating
 from .context import AssemblyContext
 from .elements import ELEMENTS, Element, get_element
 from .kernel import element_kernel
-from .loads import LOADS, Gravity, History, Load, LoadTerms, MomentFormulation, PointForce, PointMoment
+from .loads import LOADS, FollowerForce, Gravity, History, Load, LoadTerms, MomentFormulation, PointForce, PointMoment
 from .materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
 from .mesh import Beam
 from .model import Model
@@ -55,6 +55,7 @@ __all__ = [
     "Clamp",
     "ClampPreset",
     "Element",
+    "FollowerForce",
     "GeneralizedAlpha",
     "Gravity",
     "History",

@@ -1,4 +1,4 @@
-"""External loads: dead point forces, point moments (paper Eqs. 18–22) and gravity.
+"""External loads: dead point forces, follower forces, point moments (paper Eqs. 18–22) and gravity.
 
 Every load is scaled by the load factor ``lam``, by the model parameter named by its ``param`` (a control
 input, default None: no factor) and, for forces and moments given a ``history`` in place of ``value``, by
@@ -23,6 +23,9 @@ Point moments, three formulations (``MomentFormulation``):
 * ``EQ22`` (the paper): the generalised force of Eq. 22,
   ``M_z S_X^T r_Y / (|r_X| |r_Y|)`` (+ the M_x, M_y terms in 3D); configuration dependent and
   not the gradient of a potential, so only residual-based solvers (Newton) accept it.
+
+A point moment M_z on a planar beam is already a follower moment (its axis e_z turns with every planar
+section), so there is no separate follower moment; :class:`FollowerForce` is the force that turns.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ import numpy as np
 
 from .context import AssemblyContext
 from .dofs import DofMap
+from .frames import has_frame, point_operators, section_rotation
 from .materials import Material
 from .quadrature import tensor_rule
 from .rotation import section_angle
@@ -356,5 +360,39 @@ class PointMoment(_Scaled):
         return LoadTerms(force=force)
 
 
+@dataclass(frozen=True)
+class FollowerForce(_Scaled):
+    """A force at the centreline point X = ``at`` that turns with the section: ``value`` (or a ``history``)
+    in reference components (``(0, -P)`` is normal to the straight beam), ``R(q) value`` when deformed, ``R``
+    the section's rotation from the reference (:mod:`ancf_casadi.frames`: planar, the turn of r_X; spatial,
+    the frame of r_X and r_Y, so ``cable3d`` is refused).  ``S^T R(q) value`` has no potential: Newton and
+    continuation take it, its load stiffness in the tangent by AD; IPOPT refuses it."""
+
+    kind: ClassVar[str] = "follower"
+    conservative = False
+    at: float
+    value: tuple[float, ...] | None = None
+    history: History | None = None
+    param: str | None = None
+
+    def __post_init__(self) -> None:
+        self._init_value()
+
+    def validate(self, dofs: DofMap, material: Material | None = None) -> None:
+        dofs.beam.locate(self.at, "at")
+        self._check_history(dofs.beam.dim) if self.history is not None else _vector("value", self.value, dofs.beam.dim)
+        if not has_frame(dofs):
+            name = dofs.beam.element.name
+            raise ValueError(f"kind: element {name!r} has no section frame for a 'follower' force to turn with")
+
+    def terms(self, ctx: AssemblyContext) -> LoadTerms:
+        dofs, dim = ctx.dofs, ctx.dofs.beam.dim
+        idx, S, _ = point_operators(dofs, self.at)
+        value = ca.DM(_vector("value", self.value, dim)) if self.history is None else self.history(ctx.t)
+        force = ca.MX.zeros(dofs.n_dofs)
+        force[idx] = ctx.param(self.param) * (ca.DM(S).T @ (section_rotation(dofs, ctx.q, self.at) @ value))
+        return LoadTerms(force=force)
+
+
 # the scene kinds: adding a load kind is one class above and one line here
-LOADS: dict[str, type] = {cls.kind: cls for cls in (PointForce, PointMoment, Gravity)}
+LOADS: dict[str, type] = {cls.kind: cls for cls in (PointForce, FollowerForce, PointMoment, Gravity)}
