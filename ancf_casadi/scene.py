@@ -20,7 +20,7 @@ import numpy as np
 
 from . import diagnostics
 from .constraints import SUPPORTS
-from .loads import LOADS
+from .loads import LOADS, PointMoment
 from .materials import Material, paper_shear_factor
 from .mesh import Beam
 from .model import ItemError, Model
@@ -284,7 +284,8 @@ def scene_from_dict(data: dict) -> Scene:
     for table, items in (("load", loads), ("preload", preloads)):
         for i, ld in enumerate(items):
             if isinstance(corrector, Ipopt) and table == "load" and not ld.conservative:
-                raise SceneError(f"load[{i}].formulation: 'eq22' is not conservative; use solver = 'newton'")
+                key, name = ("formulation", "eq22") if isinstance(ld, PointMoment) else ("kind", ld.kind)
+                raise SceneError(f"load[{i}].{key}: {name!r} is not conservative; use solver = 'newton'")
             if ld.time_dependent and (table == "preload" or not isinstance(analysis, DynamicAnalysis)):
                 raise SceneError(f"{table}[{i}].history: a history needs a dynamic analysis; give 'value'")
     if isinstance(analysis, PathAnalysis) and analysis.monitor is not None:
