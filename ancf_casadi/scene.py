@@ -283,9 +283,10 @@ def scene_from_dict(data: dict) -> Scene:
     )
     for table, items in (("load", loads), ("preload", preloads)):
         for i, ld in enumerate(items):
-            if isinstance(corrector, Ipopt) and table == "load" and not ld.conservative:
+            if not ld.conservative and (table == "preload" or isinstance(corrector, Ipopt)):
                 key, name = ("formulation", "eq22") if isinstance(ld, PointMoment) else ("kind", ld.kind)
-                raise SceneError(f"load[{i}].{key}: {name!r} is not conservative; use solver = 'newton'")
+                fix = "use solver = 'newton'" if table == "load" else "preloads are solved by IPOPT (minima)"
+                raise SceneError(f"{table}[{i}].{key}: {name!r} is not conservative; {fix}")
             if ld.time_dependent and (table == "preload" or not isinstance(analysis, DynamicAnalysis)):
                 raise SceneError(f"{table}[{i}].history: a history needs a dynamic analysis; give 'value'")
     if isinstance(analysis, PathAnalysis) and analysis.monitor is not None:

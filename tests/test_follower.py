@@ -277,6 +277,14 @@ def test_scene_follower_with_ipopt_is_one_line_naming_the_load():
         scene_from_dict(_scene(kind="path", method="load", solver="ipopt"))
 
 
+def test_scene_refuses_a_follower_preload():
+    """Preloads are solved by IPOPT: refused before any graph is built, not a traceback at run time."""
+    data = _scene(solver="newton")
+    data["preload"] = data.pop("load")
+    with pytest.raises(SceneError, match=r"^preload\[0\]\.kind: 'follower' is not conservative; preloads"):
+        scene_from_dict(data)
+
+
 def test_scene_follower_on_the_spatial_cable_names_the_load():
     data = _scene(solver="newton")
     data["beam"]["element"] = "cable3d"
@@ -284,3 +292,29 @@ def test_scene_follower_on_the_spatial_cable_names_the_load():
     data["load"][0]["value"] = [0.0, -1.0, 0.0]
     with pytest.raises(SceneError, match=r"^load\[0\]\.kind: element 'cable3d' has no section frame"):
         scene_from_dict(data)
+
+
+# ---- dynamics ----------------------------------------------------------------------------------------------
+
+
+def _dynamic_cantilever(load) -> ac.Model:
+    beam = ac.Beam("cable", 1.0, 0.02, 0.02, 4)
+    return ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)], [load])
+
+
+def test_damped_ramp_settles_on_the_static_follower_solution():
+    """A follower tip force ramped over 0.5 s with near-critical mass damping (omega_1 = 10.3 rad/s, modes
+    decaying as exp(-10 t)): after 2.5 s the tip is at the static follower equilibrium (Newton, same mesh) to
+    1e-6 of the deflection (measured 6e-12 m), and away from the dead-load one by far more."""
+    from ancf_casadi.solvers.dynamics import GeneralizedAlpha, Rayleigh, simulate
+
+    P = 20.0
+    dyn = _dynamic_cantilever(ac.FollowerForce(1.0, history=[[0.0, [0.0, 0.0]], [0.5, [0.0, -P]]]))
+    tr = simulate(dyn, GeneralizedAlpha(0.8), t_end=2.5, dt=5e-3, damping=Rayleigh(mass=20.0), progress=False)
+    assert tr.ok
+    follower = ac.solve_static(_dynamic_cantilever(ac.FollowerForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
+    dead = ac.solve_static(_dynamic_cantilever(ac.PointForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
+    tip = tr.point_history()[-1]
+    scale = abs(follower.tip()["displacement"][1])
+    np.testing.assert_allclose(tip, follower.tip()["position"], rtol=0, atol=1e-6 * scale)
+    assert np.linalg.norm(tip - np.asarray(dead.tip()["position"])) > 1e-2 * scale
