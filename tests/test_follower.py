@@ -139,8 +139,8 @@ def test_cantilever_follower_force_matches_the_shooting_reference(alpha):
 
 
 def test_shooting_reference_small_load_is_linear_theory():
-    """The reference itself: at alpha = 1e-6 the follower is a dead load to O(alpha^2): P L^3 / 3EI + P L / EA
-    stretch-free, the tip angle -P L^2 / 2EI (Euler-Bernoulli)."""
+    """The reference itself: at alpha = 1e-6 the follower is a dead load up to O(alpha^2), so the tip deflects
+    by P L^3 / 3EI and turns by -P L^2 / 2EI (Euler-Bernoulli; the force is normal to the axis, no stretch)."""
     u, angle = rod_tip(1e-6)
     assert u[1] == pytest.approx(-1e-6 * L / 3, rel=1e-6)
     assert angle == pytest.approx(-1e-6 / 2, rel=1e-6)
