@@ -100,9 +100,10 @@ class Ipopt:
 
     def prepare(self, model) -> PreparedIpopt:
         if not model.conservative:
+            kinds = sorted({type(ld).__name__ for ld in model.loads if not ld.conservative})
             raise ValueError(
-                "loads: a non-conservative load (moment formulation 'eq22') has no potential to "
-                "minimise; use Newton() or the 'rotation' moment formulation"
+                f"loads: a non-conservative load ({', '.join(kinds)}: a follower force, or a moment in the "
+                "'eq22' formulation) has no potential to minimise; use Newton() (or a 'rotation' moment)"
             )
         return PreparedIpopt(self, model)
 
