@@ -125,7 +125,7 @@ def _beam(data: dict, template: str | None = None) -> Beam:
 
 
 def _material(data: dict) -> Material:
-    d = _table(data, "material", {"law", "E", "nu", "density", "shear_factor"}, {"law", "E", "nu"})
+    d = _table(data, "material", {"law", "E", "nu", "density", "shear_factor", "measure"}, {"law", "E", "nu"})
     ks = d.get("shear_factor", 1.0)
     if ks == "paper":
         nu = d["nu"]
@@ -135,7 +135,7 @@ def _material(data: dict) -> Material:
     elif isinstance(ks, str) or isinstance(ks, bool):
         raise SceneError(f"material.shear_factor: must be 'paper' or a number, got {ks!r}")
     try:
-        return Material(d["law"], d["E"], d["nu"], d.get("density"), ks)
+        return Material(d["law"], d["E"], d["nu"], d.get("density"), ks, d.get("measure", "green"))
     except ValueError as exc:
         raise _reraise("material", exc, {}) from None
 
@@ -359,7 +359,7 @@ def _model(beam: Beam, material: Material, constraints: list, loads: list, table
         raise _reraise(where, exc, {}) from None
     except ValueError as exc:
         param, _, _ = str(exc).partition(":")
-        if param in ("law", "density"):
+        if param in ("law", "density", "measure"):
             raise _reraise("material", exc, {}) from None
         raise SceneError(f"scene: {exc}") from None
 

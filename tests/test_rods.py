@@ -254,3 +254,24 @@ def test_kernel_is_keyed_by_the_measure():
     area = 0.01
     assert float(green.energy(u, geom, mat)) == pytest.approx(0.5 * area * 0.105**2 * 2.0, rel=1e-12)
     assert float(reissner.energy(u, geom, mat)) == pytest.approx(0.5 * area * 0.1**2 * 2.0, rel=1e-12)
+
+
+def test_scene_material_measure_reaches_the_model(tmp_path):
+    """``[material] measure = "reissner"`` in a scene gives the Reissner cable; on a continuum element it is
+    refused with its key."""
+    from ancf_casadi.scene import SceneError, scene_from_dict
+
+    data = {
+        "beam": {"element": "cable", "length": 1.0, "height": 0.1, "width": 0.1, "elements": 4},
+        "material": {"law": "plane_stress", "E": 1e6, "nu": 0.0, "measure": "reissner"},
+        "constraint": [{"kind": "clamp", "at": 0.0}],
+        "load": [{"kind": "force", "at": 1.0, "value": [0.0, -1.0]}],
+    }
+    scene = scene_from_dict(data)
+    assert scene.model.material.measure.value == "reissner"
+    data["beam"]["element"] = "ne"
+    with pytest.raises(SceneError, match=r"^material\.measure:"):
+        scene_from_dict(data)
+    data["beam"]["element"], data["material"]["measure"] = "cable", "true"
+    with pytest.raises(SceneError, match=r"^material\.measure:"):
+        scene_from_dict(data)
