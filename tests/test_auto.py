@@ -63,14 +63,17 @@ def test_auto_scene_meets_its_tolerance_and_reports_the_choice(tmp_path):
 
 
 def test_command_line_tol_does_what_auto_does(tmp_path):
+    """``--rtol`` on a scene that names its element and mesh (here the paper's NE, 4 elements) replaces them
+    by the chosen model, as ``auto = true`` does.  (Which of two models that both meet the tolerance is the
+    cheapest depends on measured CPU time, so the test asserts the tolerance and the record.)"""
     text = AUTO.replace("[model]\nauto = true\nrtol = 1e-3\n", "").replace(
         "width = 0.01\n", 'width = 0.01\nelement = "ne"\nelements = 4\n'
     )
     code, stderr, result = _run(tmp_path, text, "--rtol", "1e-3")
     assert code == 0, stderr
-    (tmp_path / "auto").mkdir()
-    auto = _run(tmp_path / "auto", AUTO)[2]  # the same template (NE, 4 elements): the same choice
-    assert (result["element"], result["n_elements"]) == (auto["element"], auto["n_elements"])
+    assert result["model"]["element"] == result["element"] and result["model"]["met"]
+    assert abs(result["tip"]["displacement"][1] - _exact_tip_uy()) < 1e-3 * abs(_exact_tip_uy())
+    assert (result["element"], result["n_elements"]) != ("ne", 4)  # NE with 4 elements misses 1e-3
 
 
 @pytest.mark.parametrize(
