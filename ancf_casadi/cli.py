@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .elements import ELEMENTS
+from .pictures import PictureOptions, frame_indices, write_outputs
 from .results import pad3, point, summary
 from .solution import SolveError, StaticSolution, Status
 
@@ -139,7 +140,7 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     }, rows
 
 
-def _run_dynamic(scene, a, x0, out: Path, caught: list) -> int:
+def _run_dynamic(scene, a, x0, out: Path, caught: list, pics: PictureOptions | None = None) -> int:
     """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
     from .solvers.dynamics import simulate
 
@@ -179,6 +180,9 @@ def _run_dynamic(scene, a, x0, out: Path, caught: list) -> int:
         "build_s": tr.build_s,
         "solve_s": tr.wall_s,
     }
+    if pics is not None and (pics.animate or pics.vtk):
+        frames = frame_indices(len(tr.t), pics.max_frames)
+        _draw(out, m, [tr.q(k) for k in frames], tr.t[frames], "dynamic", pics, "")
     _write_result(out, result, caught)
     if not tr.ok:
         sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
@@ -207,6 +211,32 @@ def check_out(out: Path) -> Path:
     return out
 
 
+def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str) -> None:
+    """The pictures of a run (:mod:`ancf_casadi.pictures`); one that fails is a warning, never a status."""
+    try:
+        _, lines = write_outputs(out, model, qs, keys, kind, pics, title)
+    except Exception as exc:  # noqa: BLE001 - drawing must not change the outcome of a solve
+        lines = [f"pictures: not written ({type(exc).__name__}: {_first_line(exc)})"]
+    for line in lines:
+        warnings.warn(line, stacklevel=2)
+
+
+def _picture_options(args, analysis) -> PictureOptions:
+    """The pictures asked for on the command line; frames (animation, VTK) need a path or a dynamic run."""
+    from .scene import StaticAnalysis
+
+    for flag in ("animate", "vtk"):
+        if getattr(args, flag, False) and isinstance(analysis, StaticAnalysis):
+            raise ValueError(f"{flag}: a static analysis has one state, no frames; give a path or dynamic scene")
+    return PictureOptions(
+        png=not getattr(args, "no_png", False),
+        path_shapes=getattr(args, "path_shapes", False),
+        animate=getattr(args, "animate", False),
+        vtk=getattr(args, "vtk", False),
+        max_frames=getattr(args, "frames", 200),
+    )
+
+
 def _write_result(out: Path, result: dict, caught: list) -> None:
     result["warnings"] = list(dict.fromkeys([*result.get("warnings", []), *(str(w.message) for w in caught)]))
     out.mkdir(parents=True, exist_ok=True)
@@ -232,6 +262,10 @@ def cmd_solve(args) -> int:
         except (SceneError, OutError) as exc:
             return _fail(str(exc))
         try:
+            pics = _picture_options(args, scene.analysis)
+        except ValueError as exc:
+            return _fail(str(exc))
+        try:
             x0 = scene.start()
         except SolveError as exc:
             _write_result(out, _failed_record(scene.model, exc.status, f"preload: {exc}"), caught)
@@ -240,10 +274,10 @@ def cmd_solve(args) -> int:
         a = scene.analysis
         try:
             if isinstance(a, DynamicAnalysis):
-                return _run_dynamic(scene, a, x0, out, caught)
+                return _run_dynamic(scene, a, x0, out, caught, pics)
             if isinstance(a, PathAnalysis):
-                return _run_path(scene, a, x0, out, caught)
-            return _run_static(scene, a, x0, out, caught)
+                return _run_path(scene, a, x0, out, caught, pics)
+            return _run_static(scene, a, x0, out, caught, pics)
         except Exception as exc:  # a defect, not a user error: say so in one line and keep a status
             log.debug("unexpected failure", exc_info=True)
             _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
@@ -256,7 +290,7 @@ def _first_line(exc: BaseException) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
-def _run_path(scene, a, x0, out: Path, caught: list) -> int:
+def _run_path(scene, a, x0, out: Path, caught: list, pics: PictureOptions | None = None) -> int:
     from .solvers.continuation import continue_path
 
     path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
@@ -269,6 +303,9 @@ def _run_path(scene, a, x0, out: Path, caught: list) -> int:
                 f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
                 f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
             )
+    m = scene.model
+    title = f"{m.beam.element.name}, {m.beam.n_elements} elements, {path.method} path"
+    _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pics or PictureOptions(), title)
     _write_result(out, result, caught)
     if not path.status.ok:
         sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
@@ -276,7 +313,7 @@ def _run_path(scene, a, x0, out: Path, caught: list) -> int:
     return 0
 
 
-def _run_static(scene, a, x0, out: Path, caught: list) -> int:
+def _run_static(scene, a, x0, out: Path, caught: list, pics: PictureOptions | None = None) -> int:
     from dataclasses import replace
 
     from .scene import time_budget
@@ -298,6 +335,8 @@ def _run_static(scene, a, x0, out: Path, caught: list) -> int:
         code = 1
     elif code == 0:
         result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
+    title = f"{sol.model.beam.element.name}, {sol.model.beam.n_elements} elements, λ = {sol.lam:g}"
+    _draw(out, sol.model, [sol.q], None, "static", pics or PictureOptions(), title)
     _write_result(out, result, caught)
     return code
 
@@ -317,6 +356,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("solve", help="run a scene file")
     p.add_argument("scene")
     p.add_argument("--out", default="ancf-out")
+    p.add_argument("--no-png", action="store_true", help="do not draw shape.png (shape.csv is always written)")
+    p.add_argument("--path-shapes", action="store_true", help="path: path_shapes.csv, the centreline at every point")
+    p.add_argument("--animate", action="store_true", help="dynamic or path: animation.gif of the centreline")
+    p.add_argument("--vtk", action="store_true", help="dynamic or path: frames.pvd and frames/*.vtp for ParaView")
+    p.add_argument("--frames", type=int, default=200, help="at most this many frames in the animation and VTK series")
     p.set_defaults(func=cmd_solve)
     return parser
 

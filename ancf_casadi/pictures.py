@@ -10,7 +10,7 @@ The centreline is sampled with the element's own interpolation (:func:`ancf_casa
   two projections: the plane of its two largest extents and the largest against the third.  Displacements
   below 2 % of the size are magnified (by 1, 2 or 5 times a power of ten, said in the title) so that the
   picture shows them; the tables keep true values.
-- :func:`animate`: a GIF of the centreline over time (matplotlib's PillowWriter; pillow comes with
+- :func:`animate`: a GIF of the centreline over time (matplotlib with blitting, written by pillow, which comes with
   matplotlib), at most ``max_frames`` frames evenly sampled, the axes fixed over the whole run.
 - :func:`write_vtk_series`: a ParaView time series (:mod:`ancf_casadi.vtk`): one XML PolyData file per
   frame, the centreline as a polyline with point data ``displacement`` and ``X``, and a ``.pvd`` collection
@@ -255,11 +255,15 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
 def animate(
     path: Path, model: Model, times, qs, label: str = "t = {:.4g} s", per_element: int = 8, fps: int = 20
 ) -> Path:
-    """``path`` (GIF): one frame per state of ``qs`` (all drawn; sample them with :func:`frame_indices`)."""
+    """``path`` (GIF): one frame per state of ``qs`` (all drawn; sample them with :func:`frame_indices`).
+
+    Rendered by matplotlib with blitting (the axes drawn once, the centreline per frame) and written by
+    pillow: 200 frames take about a second, against some 25 s through ``PillowWriter``, which redraws the
+    whole figure per frame."""
     from .plotting import pyplot
 
     plt = pyplot()
-    from matplotlib.animation import PillowWriter
+    from PIL import Image  # pillow: a dependency of matplotlib
 
     _, ref = centreline(model, model.q_ref, per_element)
     shapes = [centreline(model, np.asarray(q, dtype=float), per_element)[1] for q in qs]
@@ -271,22 +275,37 @@ def animate(
     lines, traces = [], []
     for ax, (i, j) in zip(axes[0], panels, strict=True):
         ax.plot(ref[:, i], ref[:, j], "--", color="0.55", lw=1.0, label="reference")
-        traces.append(ax.plot([], [], "-", color="C1", lw=0.8, alpha=0.7, label="end point")[0])
+        traces.append(ax.plot([], [], "-", color="C1", lw=0.8, alpha=0.7, label="path of X = L")[0])
         lines.append(ax.plot([], [], "-", color="C0", lw=2.0, label="centreline")[0])
+        for kind, at in _support_marks(model):
+            (p,), _ = point(model.dofs, model.q_ref, [at])
+            ax.plot(p[i], p[j], SUPPORT_MARKERS.get(kind, "o"), color="k", ms=7, mfc="white", mew=1.4, zorder=5)
         _limits(ax, allpts, i, j)
-        ax.legend(loc="upper right", fontsize=7)
-    head = fig.suptitle("", fontsize=10)
+    axes[0][0].legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, fontsize=7, frameon=False)
+    head = fig.suptitle("", fontsize=10, x=0.98, ha="right")
     note = f" (displacements × {f:g})" if f != 1.0 else ""
-    writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(path), dpi=80):
-        for k, (t, s) in enumerate(zip(times, drawn, strict=True)):
-            tip = np.array([d[-1] for d in drawn[: k + 1]])
-            for line, trace, (i, j) in zip(lines, traces, panels, strict=True):
-                line.set_data(s[:, i], s[:, j])
-                trace.set_data(tip[:, i], tip[:, j])
-            head.set_text(label.format(float(t)) + f"  [{k + 1}/{len(drawn)}]" + note)
-            writer.grab_frame()
+    fig.set_dpi(80)
+    for artist in (*lines, *traces, head):
+        artist.set_animated(True)  # drawn per frame over the background, which is drawn once (blitting)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k, (t, s) in enumerate(zip(times, drawn, strict=True)):
+        tip = np.array([d[-1] for d in drawn[: k + 1]])
+        canvas.restore_region(background)
+        for ax, line, trace, (i, j) in zip(axes[0], lines, traces, panels, strict=True):
+            line.set_data(s[:, i], s[:, j])
+            trace.set_data(tip[:, i], tip[:, j])
+            ax.draw_artist(trace)
+            ax.draw_artist(line)
+        head.set_text(label.format(float(t)) + f"  [{k + 1}/{len(drawn)}]" + note)
+        fig.draw_artist(head)
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
     plt.close(fig)
+    palette = images[-1].quantize(colors=64)  # one palette (from the last frame, which has every colour)
+    frames = [im.quantize(palette=palette) for im in images]
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=round(1000 / fps), loop=0)
     return Path(path)
 
 
@@ -346,7 +365,10 @@ def write_outputs(
     if kind == "path" and opt.path_shapes:
         attempt("path_shapes.csv", False, write_path_shapes_csv, out / "path_shapes.csv", model, keys, qs, pe)
     if kind != "dynamic" and opt.png:
-        picked = [int(k) for k in frame_indices(len(qs), 6)] if kind == "path" else [len(qs) - 1]
+        picked = [len(qs) - 1]
+        if kind == "path":  # six shapes along the path; the unloaded start only if it is not the reference
+            start = 0 if np.abs(qs[0] - model.q_ref).max() > 1e-9 * model.beam.length or len(qs) == 1 else 1
+            picked = [start + int(k) for k in frame_indices(len(qs) - start, 6)]
         lams = [keys[k] for k in picked] if kind == "path" else None
         attempt("shape.png", True, draw_shapes, out / "shape.png", model, [qs[k] for k in picked], lams, title, pe)
     frames = [int(k) for k in frame_indices(len(qs), opt.max_frames)]
