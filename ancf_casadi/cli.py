@@ -233,7 +233,7 @@ def _picture_options(args, analysis) -> PictureOptions:
         path_shapes=getattr(args, "path_shapes", False),
         animate=getattr(args, "animate", False),
         vtk=getattr(args, "vtk", False),
-        max_frames=getattr(args, "frames", 200),
+        max_frames=getattr(args, "max_frames", 200),
     )
 
 
@@ -360,7 +360,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--path-shapes", action="store_true", help="path: path_shapes.csv, the centreline at every point")
     p.add_argument("--animate", action="store_true", help="dynamic or path: animation.gif of the centreline")
     p.add_argument("--vtk", action="store_true", help="dynamic or path: frames.pvd and frames/*.vtp for ParaView")
-    p.add_argument("--frames", type=int, default=200, help="at most this many frames in the animation and VTK series")
+    p.add_argument(
+        "--max-frames", type=int, default=200, help="at most this many frames in the animation and VTK series"
+    )
     p.set_defaults(func=cmd_solve)
     return parser
 

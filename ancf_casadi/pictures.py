@@ -84,8 +84,8 @@ def centreline(model: Model, q, per_element: int = 8) -> tuple[np.ndarray, np.nd
 
 
 def _rows(model: Model, q, per_element: int) -> list[str]:
-    xs, pos = centreline(model, q, per_element)
-    return [f"0,{X:.12g},{p[0]:.12g},{p[1]:.12g},{p[2]:.12g}" for X, p in zip(xs, pos, strict=True)]
+    xs, pos = centreline(model, q, per_element)  # written exactly (shortest round-trip repr)
+    return [f"0,{X!r},{p[0]!r},{p[1]!r},{p[2]!r}" for X, p in zip(xs.tolist(), pos.tolist(), strict=True)]
 
 
 def write_shape_csv(path: Path, model: Model, q, per_element: int = 8) -> Path:
@@ -240,7 +240,9 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
         q_marks = model.q_ref + f * (qs[-1] - model.q_ref)
         _draw_marks(ax, model, q_marks, i, j, size, set())
         _limits(ax, allpts, i, j)
-        ax.legend(loc="best", fontsize=8, framealpha=0.9)
+        if len(panels) > 1:
+            ax.set_title(f"{AXIS_NAMES[i]}–{AXIS_NAMES[j]} projection", fontsize=9)
+    axes[0][0].legend(loc="best", fontsize=8, framealpha=0.9)
     if lams is not None:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
         fig.colorbar(sm, ax=list(axes[0]), label="load factor λ", shrink=0.85)
