@@ -8,7 +8,7 @@ The centreline is sampled with the element's own interpolation (:func:`ancf_casa
 - :func:`draw_shapes`: the deformed structure over the reference (dashed grey), supports and load points
   marked, equal axes in m; several shapes are coloured by their load factor.  A spatial beam is drawn in
   two projections: the plane of its two largest extents and the largest against the third.  Displacements
-  below 2 % of the size are magnified (by 1, 2 or 5 times a power of ten, said in the title) so that the
+  below 5 % of the size are magnified (by 1, 2 or 5 times a power of ten, said in the title) so that the
   picture shows them; the tables keep true values.
 - :func:`animate`: a GIF of the centreline over time (matplotlib with blitting, written by pillow, which comes with
   matplotlib), at most ``max_frames`` frames evenly sampled, the axes fixed over the whole run.
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
 
 AXIS_NAMES = ("x", "y", "z")
 SUPPORT_MARKERS = {"clamp": "s", "rotating_clamp": "s", "pin": "^", "prescribed": "D"}
-MAGNIFY_BELOW = 0.02  # displacements below this fraction of the size are magnified in figures
+MAGNIFY_BELOW = 0.05  # displacements below this fraction of the size are magnified in figures
 MAGNIFIED_TO = 0.15  # ... to about this fraction
 
 
@@ -202,6 +202,13 @@ def _draw_marks(ax, model: Model, q_draw, i: int, j: int, size: float, labelled:
             ax.plot(p[i], p[j], marker=marker, ls="none", color="C3", ms=13, zorder=6, label=label("moment"))
 
 
+def _figsize(pts: np.ndarray, panels: list[tuple[int, int]], width: float) -> tuple[float, float]:
+    """Width per panel and a height that follows the data's aspect (a slender beam gets a flat figure)."""
+    ext = np.ptp(pts, axis=0) + 0.16 * float(np.ptp(pts, axis=0).max())
+    aspect = max(ext[j] / ext[i] for i, j in panels)
+    return width * len(panels), width * min(max(aspect, 0.45), 1.0) + 1.0
+
+
 def _limits(ax, pts: np.ndarray, i: int, j: int) -> None:
     """Equal axes around ``pts`` (fixed: lines updated later in an animation do not rescale them)."""
     ax.update_datalim(pts[:, [i, j]])
@@ -226,7 +233,7 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
     allpts = np.vstack([ref, *drawn])
     panels = _panels(allpts, model.beam.dim)
     size = float(np.ptp(allpts, axis=0).max())
-    fig, axes = plt.subplots(1, len(panels), figsize=(6.4 * len(panels), 4.8), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=_figsize(allpts, panels, 6.4), squeeze=False)
     cmap = plt.get_cmap("viridis")
     span = (min(lams), max(lams)) if lams is not None else (0.0, 1.0)
     norm = plt.Normalize(*span) if span[1] > span[0] else plt.Normalize(span[0] - 1, span[0] + 1)
@@ -273,7 +280,7 @@ def animate(
     drawn = [ref + f * (s - ref) for s in shapes]
     allpts = np.vstack([ref, *drawn])
     panels = _panels(allpts, model.beam.dim)
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.0 * len(panels), 4.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=_figsize(allpts, panels, 5.0), squeeze=False)
     lines, traces = [], []
     for ax, (i, j) in zip(axes[0], panels, strict=True):
         ax.plot(ref[:, i], ref[:, j], "--", color="0.55", lw=1.0, label="reference")
