@@ -10,7 +10,7 @@ import pytest
 from test_fuzz import BASE_DYNAMIC, BASE_PATH, BASE_STATIC, run_in_process
 
 import ancf_casadi as ac
-from ancf_casadi import pictures, results
+from ancf_casadi import figures, pictures, results
 
 
 def _csv(path):
@@ -70,6 +70,19 @@ def test_samples_at_the_nodes_are_the_node_positions(tmp_path, element):
     nodes = np.array(results.node_positions(model.dofs, q))
     np.testing.assert_array_equal(rows[::5, 2:], nodes)  # the same interpolation, written exactly
     np.testing.assert_allclose(rows[[0, -1], 1], [0.0, 1.0])
+
+
+@pytest.mark.parametrize("element", ["cable", "ne", "shen"])
+def test_the_sampled_centreline_is_the_element_interpolation(element):
+    """The batched sampler against :func:`ancf_casadi.results.point`, point by point, at a random state."""
+    beam = ac.Beam(element, 2.0, 0.05, 0.04, 3)
+    law = ac.Law.ISOTROPIC if beam.dim == 3 else ac.Law.PLANE_STRESS
+    model = ac.Model(beam, ac.Material(law, 2e11, 0.3), [ac.Clamp(0.0)])
+    q = model.q_ref + 0.05 * np.random.default_rng(3).standard_normal(model.q_ref.size)
+    line = pictures.Centreline(model, 8)
+    expected = np.array([results.point(model.dofs, q, [x])[0][0] for x in line.x])
+    np.testing.assert_allclose(line(q)[:, : beam.dim], expected, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(line.x, np.linspace(0.0, 2.0, 25), rtol=0, atol=1e-15)
 
 
 # ---- the command line --------------------------------------------------------------------------------
@@ -143,7 +156,7 @@ def test_a_picture_that_fails_is_a_warning_not_a_failed_solve(tmp_path, monkeypa
     def broken(*args, **kwargs):
         raise RuntimeError("no canvas")
 
-    monkeypatch.setattr(pictures, "draw_shapes", broken)
+    monkeypatch.setattr(figures, "draw_shapes", broken)
     code, stderr, out = _solve(tmp_path, BASE_STATIC)
     assert code == 0, stderr
     result = json.loads((out / "result.json").read_text())
@@ -178,12 +191,12 @@ def test_frames_are_bounded_and_evenly_spread():
 def test_small_displacements_are_magnified_and_large_ones_are_not():
     ref = np.c_[np.linspace(0, 1, 9), np.zeros(9), np.zeros(9)]
     small = ref + [0.0, 1e-4, 0.0]
-    f = pictures.magnification(ref, [small])
+    f = figures.magnification(ref, [small])
     mantissa = f / 10 ** np.floor(np.log10(f))
     assert np.isclose(mantissa, 1) or np.isclose(mantissa, 2) or np.isclose(mantissa, 5)
     assert 0.06 <= f * 1e-4 <= 0.15  # the magnified displacement: a visible fraction of the size
-    assert pictures.magnification(ref, [ref + [0.0, 0.1, 0.0]]) == 1.0
-    assert pictures.magnification(ref, [ref]) == 1.0
+    assert figures.magnification(ref, [ref + [0.0, 0.1, 0.0]]) == 1.0
+    assert figures.magnification(ref, [ref]) == 1.0
 
 
 def test_picture_options_name_the_bad_parameter():
