@@ -185,11 +185,11 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
 def animate(
     path: Path, model: Model, times, qs, label: str = "t = {:.4g} s", per_element: int = 8, fps: int = 20
 ) -> Path:
-    """``path`` (GIF): one frame per state of ``qs`` (all drawn; sample them with :func:`frame_indices`).
+    """``path`` (GIF): one frame per state of ``qs``, all drawn (:func:`ancf_casadi.pictures.frame_indices` samples).
 
     Rendered by matplotlib with blitting (the axes drawn once, the centreline per frame) and written by
-    pillow: 200 frames take about a second, against some 25 s through ``PillowWriter``, which redraws the
-    whole figure per frame."""
+    pillow, some 4x faster than ``PillowWriter``, which redraws the whole figure for every frame
+    (``benchmarks/bench_pictures.py``)."""
     from .plotting import pyplot
 
     plt = pyplot()
