@@ -188,7 +188,7 @@ def animate(
     """``path`` (GIF): one frame per state of ``qs``, all drawn (:func:`ancf_casadi.pictures.frame_indices` samples).
 
     Rendered by matplotlib with blitting (the axes drawn once, the centreline per frame) and written by
-    pillow, some 4x faster than ``PillowWriter``, which redraws the whole figure for every frame
+    pillow, several times faster than ``PillowWriter``, which redraws the whole figure for every frame
     (``benchmarks/bench_pictures.py``)."""
     from .plotting import pyplot
 
