@@ -7,13 +7,11 @@ written nothing; a solver that does not converge exits with status 1 and says it
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import logging
 import os
 import sys
 import warnings
-from importlib.metadata import entry_points
 from pathlib import Path
 
 import numpy as np
@@ -21,19 +19,13 @@ import numpy as np
 from .auto import AutoModel
 from .auto import apply as apply_choice
 from .elements import ELEMENTS
+from .outdir import OutError, check_out
+from .pictures import PictureOptions, frame_indices, write_outputs
 from .results import pad3, point, summary
 from .solution import SolveError, StaticSolution, Status
+from .study_command import cmd_study
 
 log = logging.getLogger(__name__)
-
-STUDY_GROUP = "ancf_casadi.studies"
-# the paper's own examples, in its order: ``ancf-casadi study paper``
-PAPER_STUDIES = ("table2", "table3", "table5", "cantilever_gravity", "pendulum", "spinup")
-
-
-def _studies() -> dict[str, str]:
-    """Studies registered by installed packages (entry-point group ``ancf_casadi.studies``)."""
-    return {ep.name: ep.value for ep in entry_points(group=STUDY_GROUP)}
 
 
 def _fail(message: str, code: int = 2) -> int:
@@ -52,67 +44,6 @@ def cmd_elements(args) -> int:
             f"{r['description']}"
         )
     return 0
-
-
-def cmd_study(args) -> int:
-    studies = _studies()
-    if args.list or not args.name:
-        for name, target in sorted(studies.items()):
-            mod = importlib.import_module(target)
-            print(f"{name:<14} {mod.TITLE}")
-        return 0
-    groups = {"all": sorted(studies), "paper": [s for s in PAPER_STUDIES if s in studies]}
-    names = groups.get(args.name, [args.name])
-    for name in names:
-        if name not in studies:
-            return _fail(f"study: unknown study {name!r}; known: all, paper, {', '.join(sorted(studies))}")
-    try:
-        check_out(Path(args.out))
-    except OutError as exc:
-        return _fail(str(exc))
-    code = 0
-    for name in names:
-        module = importlib.import_module(studies[name])
-        results = module.run(fast=args.fast)
-        for path in module.save(results, args.out):
-            print(path)
-        failed = list(failures(results))
-        expected = getattr(module, "EXPECTED_FAILURES", "")
-        for where, status, detail in failed:
-            tag = " (expected: see the study)" if expected else ""
-            sys.stderr.write(f"ancf-casadi: study {name}: {where}: {status}{'; ' + detail if detail else ''}{tag}\n")
-        if failed and not expected:
-            code = 1
-    return code
-
-
-# statuses of a converged run: ours, and IPOPT's return status where a study records it
-SUCCESS = frozenset({Status.CONVERGED.value, "Solve_Succeeded", "Solved_To_Acceptable_Level"})
-RUN_KEYS = ("problem", "scene", "case", "element", "n_elements", "integrator", "dt")
-
-
-def failures(results, where: str = "", depth: int = 0):
-    """(where, status, detail) of every run in a study's results that did not converge: any object with a
-    :class:`Status` ``status`` (solutions, paths, trajectories), and records with a ``status`` string."""
-    if depth > 6:
-        return
-    status = getattr(results, "status", None)
-    if isinstance(status, Status):
-        if not status.ok:
-            yield where or "run", status.value, str(getattr(results, "detail", "") or "")
-        return
-    if isinstance(results, dict):
-        st = results.get("status")
-        if isinstance(st, str):
-            if st not in SUCCESS:
-                ident = ", ".join(f"{k} {results[k]}" for k in RUN_KEYS if k in results)
-                yield ident or where or "run", st, str(results.get("detail", results.get("reason", "")) or "")
-            return
-        for key, value in results.items():
-            yield from failures(value, f"{where}.{key}" if where else str(key), depth + 1)
-    elif isinstance(results, (list, tuple)):
-        for i, value in enumerate(results):
-            yield from failures(value, f"{where}[{i}]", depth + 1)
 
 
 def result_dict(sol: StaticSolution) -> dict:
@@ -141,7 +72,9 @@ def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
     }, rows
 
 
-def _run_dynamic(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
+def _run_dynamic(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
     """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
     from .solvers.dynamics import simulate
 
@@ -181,6 +114,9 @@ def _run_dynamic(scene, a, x0, out: Path, caught: list, chosen: dict | None = No
         "build_s": tr.build_s,
         "solve_s": tr.wall_s,
     }
+    if pics is not None and (pics.animate or pics.vtk):
+        frames = frame_indices(len(tr.t), pics.max_frames)
+        _draw(out, m, [tr.q(k) for k in frames], tr.t[frames], "dynamic", pics, "")
     _write_result(out, result, caught, chosen)
     if not tr.ok:
         sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
@@ -188,25 +124,30 @@ def _run_dynamic(scene, a, x0, out: Path, caught: list, chosen: dict | None = No
     return 0
 
 
-class OutError(ValueError):
-    """An output folder that cannot be written; the message starts with ``out``."""
+def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str) -> None:
+    """The pictures of a run (:mod:`ancf_casadi.pictures`); one that fails is a warning, never a status."""
+    try:
+        _, lines = write_outputs(out, model, qs, keys, kind, pics, title)
+    except Exception as exc:  # noqa: BLE001 - drawing must not change the outcome of a solve
+        lines = [f"pictures: not written ({type(exc).__name__}: {_first_line(exc)})"]
+    for line in lines:
+        warnings.warn(line, stacklevel=2)
 
 
-def check_out(out: Path) -> Path:
-    """Check, before any solve, that the results can be written to the folder ``out`` (created later, by
-    the run): it is a folder or can become one, and the first existing folder on its way is writable."""
-    if out.exists() and not out.is_dir():
-        raise OutError(f"out: {str(out)!r} is a file, not a folder")
-    parent = out
-    while not parent.exists():
-        if parent.parent == parent:
-            break
-        parent = parent.parent
-    if not parent.is_dir():
-        raise OutError(f"out: {str(parent)!r} is a file, so {str(out)!r} cannot be a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise OutError(f"out: no permission to write in {str(parent)!r}")
-    return out
+def _picture_options(args, analysis) -> PictureOptions:
+    """The pictures asked for on the command line; frames (animation, VTK) need a path or a dynamic run."""
+    from .scene import StaticAnalysis
+
+    for flag in ("animate", "vtk"):
+        if getattr(args, flag, False) and isinstance(analysis, StaticAnalysis):
+            raise ValueError(f"{flag}: a static analysis has one state, no frames; give a path or dynamic scene")
+    return PictureOptions(
+        png=not getattr(args, "no_png", False),
+        path_shapes=getattr(args, "path_shapes", False),
+        animate=getattr(args, "animate", False),
+        vtk=getattr(args, "vtk", False),
+        max_frames=getattr(args, "max_frames", 200),
+    )
 
 
 def _write_result(out: Path, result: dict, caught: list, chosen: dict | None = None) -> None:
@@ -236,6 +177,10 @@ def cmd_solve(args) -> int:
             check_out(out)
         except (SceneError, OutError) as exc:
             return _fail(str(exc))
+        try:
+            pics = _picture_options(args, scene.analysis)
+        except ValueError as exc:
+            return _fail(str(exc))
         request = scene.auto
         if args.tol is not None or args.rtol is not None:
             try:
@@ -257,10 +202,10 @@ def cmd_solve(args) -> int:
         a = scene.analysis
         try:
             if isinstance(a, DynamicAnalysis):
-                return _run_dynamic(scene, a, x0, out, caught, chosen)
+                return _run_dynamic(scene, a, x0, out, caught, chosen, pics)
             if isinstance(a, PathAnalysis):
-                return _run_path(scene, a, x0, out, caught, chosen)
-            return _run_static(scene, a, x0, out, caught, chosen)
+                return _run_path(scene, a, x0, out, caught, chosen, pics)
+            return _run_static(scene, a, x0, out, caught, chosen, pics)
         except Exception as exc:  # a defect, not a user error: say so in one line and keep a status
             log.debug("unexpected failure", exc_info=True)
             _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
@@ -273,7 +218,9 @@ def _first_line(exc: BaseException) -> str:
     return lines[0] if lines else type(exc).__name__
 
 
-def _run_path(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
+def _run_path(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
     from .solvers.continuation import continue_path
 
     path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
@@ -286,6 +233,9 @@ def _run_path(scene, a, x0, out: Path, caught: list, chosen: dict | None = None)
                 f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
                 f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
             )
+    m = scene.model
+    title = f"{m.beam.element.name}, {m.beam.n_elements} elements, {path.method} path"
+    _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pics or PictureOptions(), title)
     _write_result(out, result, caught, chosen)
     if not path.status.ok:
         sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
@@ -293,7 +243,9 @@ def _run_path(scene, a, x0, out: Path, caught: list, chosen: dict | None = None)
     return 0
 
 
-def _run_static(scene, a, x0, out: Path, caught: list, chosen: dict | None = None) -> int:
+def _run_static(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
     from dataclasses import replace
 
     from .scene import time_budget
@@ -315,6 +267,8 @@ def _run_static(scene, a, x0, out: Path, caught: list, chosen: dict | None = Non
         code = 1
     elif code == 0:
         result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
+    title = f"{sol.model.beam.element.name}, {sol.model.beam.n_elements} elements, λ = {sol.lam:g}"
+    _draw(out, sol.model, [sol.q], None, "static", pics or PictureOptions(), title)
     _write_result(out, result, caught, chosen)
     return code
 
@@ -336,6 +290,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tol", type=float, help="choose element and mesh so that the tip's estimated error is below TOL m")
     p.add_argument("--rtol", type=float, help="the same, relative to the tip displacement")
     p.add_argument("--out", default="ancf-out")
+    p.add_argument("--no-png", action="store_true", help="do not draw shape.png (shape.csv is always written)")
+    p.add_argument("--path-shapes", action="store_true", help="path: path_shapes.csv, the centreline at every point")
+    p.add_argument("--animate", action="store_true", help="dynamic or path: animation.gif of the centreline")
+    p.add_argument("--vtk", action="store_true", help="dynamic or path: frames.pvd and frames/*.vtp for ParaView")
+    p.add_argument(
+        "--max-frames", type=int, default=200, help="at most this many frames in the animation and VTK series"
+    )
     p.set_defaults(func=cmd_solve)
     return parser
 

@@ -168,8 +168,8 @@ def test_study_failures_are_found_in_any_result_structure():
     """Studies return nested results; every run that did not converge is found (and only those)."""
     from types import SimpleNamespace
 
-    from ancf_casadi.cli import failures
     from ancf_casadi.solution import Status
+    from ancf_casadi.study_command import failures
 
     ok = SimpleNamespace(status=Status.CONVERGED, detail="")
     bad = SimpleNamespace(status=Status.NEWTON_FAILED, detail="Newton failed at t = 0.006")
@@ -188,7 +188,7 @@ def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
     import sys
     from types import ModuleType, SimpleNamespace
 
-    from ancf_casadi import cli
+    from ancf_casadi import cli, study_command
     from ancf_casadi.solution import Status
 
     module = ModuleType("fake_study")
@@ -196,7 +196,7 @@ def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
     module.run = lambda fast=False: {"a": SimpleNamespace(status=Status.DIVERGED, detail="at t = 1")}
     module.save = lambda results, out: []
     monkeypatch.setitem(sys.modules, "fake_study", module)
-    monkeypatch.setattr(cli, "_studies", lambda: {"fake": "fake_study"})
+    monkeypatch.setattr(study_command, "_studies", lambda: {"fake": "fake_study"})
     assert cli.main(["study", "fake", "--out", str(tmp_path)]) == 1
     assert "study fake: a: diverged; at t = 1" in capsys.readouterr().err
     module.EXPECTED_FAILURES = "the point of the study"
