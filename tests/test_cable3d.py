@@ -94,3 +94,19 @@ def test_largest_strain_of_the_spatial_cable_is_the_planar_one():
     spatial = solve("cable3d", (0.5 * EI, -2.0 * EI, 0.0), (0.0, 0.0, 1.0 * EI))
     assert planar.max_strain > 1e-3
     assert spatial.max_strain == pytest.approx(planar.max_strain, rel=1e-9)
+
+
+def test_a_clamped_spatial_cable_is_held():
+    """Turning a straight centreline-only cable about its own axis moves no coordinate: no motion is left
+    free by a clamp (the support check once warned of a free rotation about x)."""
+    import warnings
+
+    from ancf_casadi.diagnostics import free_rigid_motions
+
+    model = ac.Model(ac.Beam("cable3d", L, H, W, 4), ac.Material("isotropic", E, 0.0), [CLAMP], [])
+    assert free_rigid_motions(model) == ()
+    pinned = ac.Model(ac.Beam("cable3d", L, H, W, 4), ac.Material("isotropic", E, 0.0), [ac.Pin(0.0)], [])
+    assert free_rigid_motions(pinned) == ("rotation about y", "rotation about z")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        tip("cable3d", 2, "green", (0.0, -0.1 * EI, 0.0))

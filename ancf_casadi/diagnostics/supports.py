@@ -53,6 +53,10 @@ def free_rigid_motions(model) -> tuple[str, ...]:
     by their axis when they are free on their own."""
     phi, names = rigid_modes(model)
     dim = model.beam.dim
+    # a rotation that moves no coordinate (a centreline-only element turned about its own straight axis)
+    # is no motion of the model
+    moving = [k < dim or np.linalg.norm(phi[:, k]) > 1e-12 for k in range(phi.shape[1])]
+    phi, names = phi[:, moving], tuple(n for n, m in zip(names, moving, strict=True) if m)
     fixed = np.asarray(model.fixed, dtype=int)
     phi_f = phi[fixed] if fixed.size else np.zeros((0, phi.shape[1]))
     scale = max(1.0, float(np.max(np.abs(phi), initial=0.0)))
