@@ -119,13 +119,14 @@ def _interpreted(f: ca.Function, reason: str) -> Compiled:
     return Compiled(f, INTERPRETED, reason=reason)
 
 
-def _build(f: ca.Function, exe: str, flags: tuple[str, ...], target: Path, timeout_s: float) -> None:
-    """Generate C for ``f`` and compile it to ``target`` through a temporary file (atomic rename)."""
+def _build(fs: list[ca.Function], exe: str, flags: tuple[str, ...], target: Path, timeout_s: float) -> None:
+    """Generate C for ``fs`` (one source) and compile it to ``target`` through a temporary file (atomic rename)."""
     target.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
     with tempfile.TemporaryDirectory(dir=target.parent, prefix=".build-") as tmp:
-        name = f"{f.name()}_src"
+        name = f"{fs[0].name()}_src"
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        cg.add(f)
+        for f in fs:
+            cg.add(f)
         cg.generate(tmp + os.sep)
         src = Path(tmp) / f"{name}.c"
         lib = Path(tmp) / target.name
@@ -154,34 +155,57 @@ def compile_function(f: ca.Function, options: CompileOptions | None = None) -> C
     """
     if not isinstance(f, ca.Function):
         raise ValueError(f"f: expected a casadi Function, got {type(f).__name__}")
+    return compile_functions([f], options)[0]
+
+
+def compile_functions(fs: list[ca.Function], options: CompileOptions | None = None) -> list[Compiled]:
+    """The Functions ``fs`` compiled into one library (Functions they share are generated once), or all of
+    them interpreted when compiling is not possible: the library holds all or none.  Names must differ."""
+    fs = list(fs)
+    if not fs or not all(isinstance(f, ca.Function) for f in fs):
+        raise ValueError(f"fs: expected a non-empty list of casadi Functions, got {fs!r}")
+    if len({f.name() for f in fs}) != len(fs):
+        raise ValueError(f"fs: the Functions' names must differ, got {[f.name() for f in fs]}")
     opt = options or CompileOptions()
+
+    def interpreted(reason: str) -> list[Compiled]:
+        return [_interpreted(f, reason) for f in fs]
+
     if not opt.enabled:
-        return Compiled(f, INTERPRETED, reason="compiling switched off (CompileOptions.enabled)")
+        return [Compiled(f, INTERPRETED, reason="compiling switched off (CompileOptions.enabled)") for f in fs]
     if disabled_by_env():
-        return Compiled(f, INTERPRETED, reason=f"compiling switched off ({ENV_DISABLE})")
-    if path_of(f) == COMPILED:
+        return [Compiled(f, INTERPRETED, reason=f"compiling switched off ({ENV_DISABLE})") for f in fs]
+    if any(path_of(f) == COMPILED for f in fs):
         # generated code would call the loaded libraries' symbols without linking them: refuse, do not crash
-        return _interpreted(f, "it calls Functions loaded from libraries; compile the interpreted original")
+        return interpreted("it calls Functions loaded from libraries; compile the interpreted original")
     exe = shutil.which(opt.compiler_name())
     if exe is None:
-        return _interpreted(f, f"no C compiler {opt.compiler_name()!r} found")
+        return interpreted(f"no C compiler {opt.compiler_name()!r} found")
     try:
-        target = opt.cache_path() / f"{f.name()}_{cache_key(f, exe, opt.flags)}.so"
+        key = cache_key(fs[0], exe, opt.flags) if len(fs) == 1 else _multi_key(fs, exe, opt.flags)
+        target = opt.cache_path() / f"{fs[0].name()}_{key}.so"
     except (OSError, RuntimeError) as err:  # serialisation refused (e.g. a Function that wraps Python)
-        return _interpreted(f, f"cannot key the cache: {err}")
+        return interpreted(f"cannot key the cache: {err}")
     t0 = time.perf_counter()
     hit = target.is_file()
     if not hit:
         try:
-            _build(f, exe, opt.flags, target, opt.timeout_s)
+            _build(fs, exe, opt.flags, target, opt.timeout_s)
         except (OSError, RuntimeError, subprocess.SubprocessError) as err:
-            return _interpreted(f, f"compilation failed: {err}")
+            return interpreted(f"compilation failed: {err}")
     compile_s = 0.0 if hit else time.perf_counter() - t0
     try:
-        ext = ca.external(f.name(), str(target))
+        exts = [ca.external(f.name(), str(target)) for f in fs]
     except RuntimeError as err:
-        return _interpreted(f, f"loading {target.name} failed: {err}")
-    return Compiled(ext, COMPILED, compile_s, hit, target)
+        return interpreted(f"loading {target.name} failed: {err}")
+    return [Compiled(ext, COMPILED, compile_s if i == 0 else 0.0, hit, target) for i, ext in enumerate(exts)]
+
+
+def _multi_key(fs: list[ca.Function], exe: str, flags: tuple[str, ...]) -> str:
+    h = hashlib.sha256()
+    for f in fs:
+        h.update(cache_key(f, exe, flags).encode())
+    return h.hexdigest()[:32]
 
 
 def path_of(f: ca.Function) -> str:

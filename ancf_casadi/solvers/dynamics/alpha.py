@@ -50,7 +50,7 @@ class AlphaStepper:
             jac += (1 - af) * gamma / (beta * h) * C
         names = ["x1", "x0", "v0", "a0", "f0", "h", "coef", "up1", "ap1", "ap0", "mat", "t1", "p"]
         inputs = [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p]
-        self.functions = NewtonFunctions("alpha_step", inputs, names, res, jac)
+        self.functions = NewtonFunctions("alpha_step", inputs, names, res, jac, system.step_compile)
         self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
@@ -77,6 +77,7 @@ class AlphaStepper:
 class _AlphaFamily:
     order = 2
     estimates_error = True
+    compiles_step = True  # with model.compiled, the whole step is compiled
 
     def coefficients(self) -> tuple[float, float, float, float]:
         raise NotImplementedError

@@ -10,7 +10,11 @@ from typing import TYPE_CHECKING, Protocol
 import casadi as ca
 import numpy as np
 
+from ...compiled import COMPILED, INTERPRETED, CompileOptions, compile_functions
 from ...solution import Status
+
+# the linear solve of a compiled step: code-generatable (csparse is not); see benchmarks/README.md
+COMPILED_LINSOL = "qr"
 
 if TYPE_CHECKING:
     from .system import System
@@ -105,19 +109,42 @@ class NumericFunction:
 
 
 class NewtonFunctions:
-    """An implicit step on one input list: the step Function ``(res, dx)`` with K dx = -res (sparse LU),
-    and, for modified Newton, the residual alone and the dense Jacobian, sharing the input buffers.
-    Input 0 is the unknown."""
+    """An implicit step on one input list: the step Function ``(res, dx)`` with K dx = -res, and, for
+    modified Newton, the residual alone and the dense Jacobian, sharing the input buffers.  Input 0 is the
+    unknown.
 
-    def __init__(self, name: str, inputs: list, names: list[str], res: ca.MX, jac: ca.MX):
-        dx = -ca.solve(jac, res, "csparse")
-        self.function = ca.Function(name, inputs, [res, dx], names, ["res", "dx"])
-        self.full = NumericFunction(self.function)
+    With ``compiled`` (the model's :class:`~ancf_casadi.compiled.CompileOptions`) the three Functions are
+    generated as C in one library (cached on disk) and the linear solve is casadi's sparse QR (``csparse``
+    cannot be generated); where compiling fails they run interpreted with the sparse LU.  ``path`` says
+    which ran, ``compile_s`` what compiling cost (0 on a cache hit)."""
+
+    def __init__(
+        self, name: str, inputs: list, names: list[str], res: ca.MX, jac: ca.MX, compiled: CompileOptions | None = None
+    ):
         self.n = int(res.numel())
-        self.residual_function = ca.Function(f"{name}_residual", inputs, [res], names, ["res"])
-        self.jacobian_function = ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"])
+        self.path, self.compile_s, self.reason = INTERPRETED, 0.0, ""
+        fns = self._functions(name, inputs, names, res, jac, "csparse" if compiled is None else COMPILED_LINSOL)
+        if compiled is not None:
+            parts = compile_functions(list(fns), compiled)
+            if parts[0].compiled:
+                fns = tuple(p.function for p in parts)  # type: ignore[assignment]
+                self.path, self.compile_s = COMPILED, parts[0].compile_s
+            else:
+                self.reason = parts[0].reason
+                fns = self._functions(name, inputs, names, res, jac, "csparse")
+        self.function, self.residual_function, self.jacobian_function = fns
+        self.full = NumericFunction(self.function)
         self._res: NumericFunction | None = None
         self._jac: NumericFunction | None = None
+
+    @staticmethod
+    def _functions(name, inputs, names, res, jac, linsol: str) -> tuple[ca.Function, ca.Function, ca.Function]:
+        dx = -ca.solve(jac, res, linsol)
+        return (
+            ca.Function(name, inputs, [res, dx], names, ["res", "dx"]),
+            ca.Function(f"{name}_residual", inputs, [res], names, ["res"]),
+            ca.Function(f"{name}_jacobian", inputs, [ca.densify(jac)], names, ["jac"]),
+        )
 
     def set_all(self, *args) -> None:
         self.full.set_all(*args)

@@ -56,7 +56,7 @@ class BDF2Stepper:
             jac += c[0] / h * C
         names = ["x1", "x0", "xm", "v0", "vm", "h", "c", "up1", "ap1", "mat", "t1", "p"]
         inputs = [x1, x0, xm, v0, vm, h, c, up1, ap1, mat, t1, p]
-        self.functions = NewtonFunctions("bdf2_step", inputs, names, res, jac)
+        self.functions = NewtonFunctions("bdf2_step", inputs, names, res, jac, system.step_compile)
         self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
@@ -88,6 +88,7 @@ class BDF2:
 
     name = "bdf2"
     order = 2
+    compiles_step = True  # with model.compiled, the whole step is compiled
     dissipative = True
     estimates_error = True
     options = ()

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
+from ...compiled import INTERPRETED, CompileOptions
 from . import calls
 from .base import NumericFunction
 from .moments import MomentTracker
@@ -26,6 +29,11 @@ class System:
     one system serves any number of runs of its integrator (``simulate(..., system=...)``).  Symbolic
     evaluation of the model (for the steppers' graphs) and numeric evaluation go through the methods below,
     which call the model's Functions in one place (:mod:`.calls`).
+
+    With ``model.compiled`` set, an integrator that ``compiles_step`` (the alpha family, BDF2) has its whole
+    step (residual, tangent and linear solve) generated as C and compiled (:class:`.base.NewtonFunctions`);
+    ``step_path`` says which path runs and ``compile_s`` what the compile cost.  The model's compiled kernels
+    serve the other evaluations (forces, energies) and the other integrators.
     """
 
     def __init__(self, model: Model, integrator: Integrator, damping: Rayleigh | None = None):
@@ -62,7 +70,7 @@ class System:
         mat, t, p = ca.MX.sym("mat", 3), ca.MX.sym("t"), ca.MX.sym("p", self.n_params)
         names = ["x", "up", "mat", "t", "p"]
         self._force = NumericFunction(
-            ca.Function("force", [x, up, mat, t, p], [self.residual(x, up, mat, t, p)], names, ["R"])
+            ca.Function("force", [x, up, mat, t, p], [calls.residual(model, x, up, mat, t, p)], names, ["R"])
         )
         U, W = calls.energy(model, x, up, mat, t, p)
         self._energy = NumericFunction(ca.Function("energy", [x, up, mat, t, p], [U, W], names, ["U", "W"]))
@@ -72,11 +80,33 @@ class System:
         self.build_s = time.perf_counter() - t0
 
     # ---- the model, symbolically (graphs of the steppers) ----------------------------------------
+    @property
+    def step_compile(self) -> CompileOptions | None:
+        """The options to compile the step with: the model's, where the integrator compiles its step."""
+        return self.model.compiled if getattr(self.integrator, "compiles_step", False) else None
+
+    @cached_property
+    def _graph_model(self) -> Model:
+        # a step compiled as a whole is generated from the interpreted kernels (a graph calling loaded
+        # libraries cannot be generated again); the same model otherwise
+        return replace(self.model, compiled=None) if self.step_compile is not None else self.model
+
     def residual(self, x, up, mat, t, p):
-        return calls.residual(self.model, x, up, mat, t, p)
+        return calls.residual(self._graph_model, x, up, mat, t, p)
 
     def tangent(self, x, up, mat, t, p):
-        return calls.tangent(self.model, x, up, mat, t, p)
+        return calls.tangent(self._graph_model, x, up, mat, t, p)
+
+    @property
+    def step_path(self) -> str:
+        """``"compiled"`` when the step Function runs from a compiled library, else ``"interpreted"``."""
+        fns = getattr(self.stepper, "functions", None)
+        return getattr(fns, "path", INTERPRETED)
+
+    @property
+    def compile_s(self) -> float:
+        """Seconds spent compiling the step when this system was built (0 on a cache hit or interpreted)."""
+        return float(getattr(getattr(self.stepper, "functions", None), "compile_s", 0.0))
 
     # ---- numerically ------------------------------------------------------------------------------
     def support(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
