@@ -114,11 +114,6 @@ def cache_key(f: ca.Function, exe: str, flags: tuple[str, ...]) -> str:
     return h.hexdigest()[:32]
 
 
-def _interpreted(f: ca.Function, reason: str) -> Compiled:
-    log.warning("compiled path unavailable for %s, running interpreted: %s", f.name(), reason)
-    return Compiled(f, INTERPRETED, reason=reason)
-
-
 def _build(fs: list[ca.Function], exe: str, flags: tuple[str, ...], target: Path, timeout_s: float) -> None:
     """Generate C for ``fs`` (one source) and compile it to ``target`` through a temporary file (atomic rename)."""
     target.parent.mkdir(parents=True, exist_ok=True, mode=0o700)
@@ -167,9 +162,11 @@ def compile_functions(fs: list[ca.Function], options: CompileOptions | None = No
     if len({f.name() for f in fs}) != len(fs):
         raise ValueError(f"fs: the Functions' names must differ, got {[f.name() for f in fs]}")
     opt = options or CompileOptions()
+    names = [f.name() for f in fs]
 
     def interpreted(reason: str) -> list[Compiled]:
-        return [_interpreted(f, reason) for f in fs]
+        log.warning("compiled path unavailable for %s, running interpreted: %s", ", ".join(names), reason)
+        return [Compiled(f, INTERPRETED, reason=reason) for f in fs]
 
     if not opt.enabled:
         return [Compiled(f, INTERPRETED, reason="compiling switched off (CompileOptions.enabled)") for f in fs]

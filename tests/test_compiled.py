@@ -199,3 +199,64 @@ def test_a_compile_past_its_timeout_falls_back_and_leaves_no_compiler_running(ca
     if os.path.exists(stat_file):  # killed but not yet reaped by its new parent: a zombie
         state = open(stat_file).read().rsplit(")", 1)[1].split()[0]
         assert state in ("Z", "X"), f"the compiler's child is still running (state {state})"
+
+
+def _pendulum(n: int, compiled: CompileOptions | None = None) -> ac.Model:
+    beam = ac.Beam("cable", length=1.0, height=0.01, width=0.1, n_elements=n)
+    mat = ac.plane_stress(E=2e6, nu=0.3, density=7750.0)
+    return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))], compiled=compiled)
+
+
+@needs_cc
+@pytest.mark.parametrize("integrator", ["generalized_alpha", "bdf2"])
+def test_compiled_step_gives_the_interpreted_trajectory(tmp_path, integrator):
+    """With ``model.compiled`` the whole step (residual, tangent, QR solve) runs from one library; the
+    trajectory equals the interpreted one (sparse LU) to round-off: both Newton iterations stop at 1e-10
+    on the same iterates, so 1e-10 of the motion's size bounds the difference with margin."""
+    from ancf_casadi.solvers.dynamics import BDF2, GeneralizedAlpha, System, simulate
+
+    integ = GeneralizedAlpha(0.8) if integrator == "generalized_alpha" else BDF2()
+    ref_model = _pendulum(2)
+    fast_model = _pendulum(2, CompileOptions(flags=("-O1",), cache_dir=str(tmp_path)))
+    fast = System(fast_model, integ)
+    assert fast.step_path == COMPILED and fast.compile_s > 0
+    assert path_of(fast.stepper.function) == COMPILED
+    assert System(ref_model, integ).step_path == INTERPRETED
+    for modified in (False, True):
+        a = simulate(ref_model, integ, t_end=0.05, dt=1e-3, modified_newton=modified)
+        b = simulate(fast_model, integ, t_end=0.05, dt=1e-3, system=fast, modified_newton=modified)
+        assert a.ok and b.ok and a.steps == b.steps == 50
+        size = np.max(np.abs(a.x))
+        assert size > 1e-3  # the pendulum has moved
+        assert np.max(np.abs(b.x - a.x)) < 1e-10 * size
+        assert np.max(np.abs(b.v - a.v)) < 1e-10 * np.max(np.abs(a.v))
+    # a second system finds the step in the cache
+    assert System(fast_model, integ).compile_s == 0.0
+
+
+def test_compiled_step_falls_back_to_the_interpreted_step_without_a_compiler(tmp_path, caplog):
+    from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
+
+    opt = CompileOptions(compiler="no-such-compiler-xyz", cache_dir=str(tmp_path))
+    model = _pendulum(2, opt)
+    with caplog.at_level(logging.WARNING, logger="ancf_casadi.compiled"):
+        system = System(model, GeneralizedAlpha())
+    assert system.step_path == INTERPRETED and "no C compiler" in system.stepper.functions.reason
+    a = simulate(_pendulum(2), GeneralizedAlpha(), t_end=0.01, dt=1e-3)
+    b = simulate(model, GeneralizedAlpha(), t_end=0.01, dt=1e-3, system=system)
+    assert b.ok and np.max(np.abs(b.x - a.x)) <= 1e-14 * np.max(np.abs(a.x))
+
+
+@needs_cc
+def test_compile_functions_builds_one_library_for_several_functions(cable_kernel, tmp_path):
+    from ancf_casadi.compiled import compile_functions
+
+    parts = compile_functions([cable_kernel.energy, cable_kernel.hessian], CompileOptions(cache_dir=str(tmp_path)))
+    assert [p.path for p in parts] == [COMPILED, COMPILED]
+    assert parts[0].library == parts[1].library and len(list(tmp_path.glob("*.so"))) == 1
+    u = 0.05 * np.random.default_rng(5).standard_normal(8)
+    assert _rel(parts[1].function(u, GEOM, MAT), cable_kernel.hessian(u, GEOM, MAT)) < 1e-12
+    with pytest.raises(ValueError, match=r"^fs: "):
+        compile_functions([cable_kernel.energy, cable_kernel.energy])
+    with pytest.raises(ValueError, match=r"^fs: "):
+        compile_functions([])
