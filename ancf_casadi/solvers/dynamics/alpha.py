@@ -25,32 +25,37 @@ def update(x1, x0, v0, a0, h, beta, gamma):
     return a1, v1
 
 
+def step_graph(system: System) -> tuple[list, list[str], ca.MX, ca.MX]:
+    """(inputs, names, residual, Jacobian) of the alpha-family step of ``system``, its unknown x_{n+1} first."""
+    n, npf, S = system.n, system.n_fixed, ca.MX.sym
+    x1, x0, v0, a0, f0 = S("x1", n), S("x0", n), S("v0", n), S("a0", n), S("f0", n)
+    h, cf, mat, t1, p = S("h"), S("coef", 4), S("mat", 3), S("t1"), S("p", system.n_params)
+    up1, ap1, ap0 = S("up1", npf), S("ap1", npf), S("ap0", npf)
+    am, af, beta, gamma = cf[0], cf[1], cf[2], cf[3]
+    R1 = system.residual(x1, up1, mat, t1, p)
+    K1 = system.tangent(x1, up1, mat, t1, p)
+    Mff, Mfp = ca.MX(system.M_ff), ca.MX(system.M_fp)
+    a1, v1 = update(x1, x0, v0, a0, h, beta, gamma)
+    res = Mff @ ((1 - am) * a1 + am * a0) + (1 - af) * R1 + af * f0
+    jac = ((1 - am) / (beta * h**2)) * Mff + (1 - af) * K1
+    if npf:
+        res += Mfp @ ((1 - am) * ap1 + am * ap0)
+    if system.C is not None:
+        C = ca.MX(system.C)
+        res += C @ ((1 - af) * v1 + af * v0)
+        jac += (1 - af) * gamma / (beta * h) * C
+    names = ["x1", "x0", "v0", "a0", "f0", "h", "coef", "up1", "ap1", "ap0", "mat", "t1", "p"]
+    inputs = [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p]
+    return inputs, names, res, jac
+
+
 class AlphaStepper:
     """The step Function of the alpha family for one system, and its Newton loop."""
 
     def __init__(self, system: System, coefficients: tuple[float, float, float, float]):
         self.system = system
         self.coefficients = coefficients
-        n, npf, S = system.n, system.n_fixed, ca.MX.sym
-        x1, x0, v0, a0, f0 = S("x1", n), S("x0", n), S("v0", n), S("a0", n), S("f0", n)
-        h, cf, mat, t1, p = S("h"), S("coef", 4), S("mat", 3), S("t1"), S("p", system.n_params)
-        up1, ap1, ap0 = S("up1", npf), S("ap1", npf), S("ap0", npf)
-        am, af, beta, gamma = cf[0], cf[1], cf[2], cf[3]
-        R1 = system.residual(x1, up1, mat, t1, p)
-        K1 = system.tangent(x1, up1, mat, t1, p)
-        Mff, Mfp = ca.MX(system.M_ff), ca.MX(system.M_fp)
-        a1, v1 = update(x1, x0, v0, a0, h, beta, gamma)
-        res = Mff @ ((1 - am) * a1 + am * a0) + (1 - af) * R1 + af * f0
-        jac = ((1 - am) / (beta * h**2)) * Mff + (1 - af) * K1
-        if npf:
-            res += Mfp @ ((1 - am) * ap1 + am * ap0)
-        if system.C is not None:
-            C = ca.MX(system.C)
-            res += C @ ((1 - af) * v1 + af * v0)
-            jac += (1 - af) * gamma / (beta * h) * C
-        names = ["x1", "x0", "v0", "a0", "f0", "h", "coef", "up1", "ap1", "ap0", "mat", "t1", "p"]
-        inputs = [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p]
-        self.functions = NewtonFunctions("alpha_step", inputs, names, res, jac, system.step_compile)
+        self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile)
         self.function = self.functions.function
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:

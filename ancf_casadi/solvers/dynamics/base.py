@@ -114,16 +114,24 @@ class NewtonFunctions:
     unknown.
 
     With ``compiled`` (the model's :class:`~ancf_casadi.compiled.CompileOptions`) the three Functions are
-    generated as C in one library (cached on disk) and the linear solve is casadi's sparse QR (``csparse``
-    cannot be generated); where compiling fails they run interpreted with the sparse LU.  ``path`` says
-    which ran, ``compile_s`` what compiling cost (0 on a cache hit)."""
+    generated as C in one library (cached on disk) and the linear solve is ``linsol``, by default casadi's
+    sparse QR (``csparse`` cannot be generated; ``ldl`` needs a symmetric Jacobian); where compiling fails
+    they run interpreted with the sparse LU.  ``path`` says which ran, ``compile_s`` what compiling cost
+    (0 on a cache hit)."""
 
     def __init__(
-        self, name: str, inputs: list, names: list[str], res: ca.MX, jac: ca.MX, compiled: CompileOptions | None = None
+        self,
+        name: str,
+        inputs: list,
+        names: list[str],
+        res: ca.MX,
+        jac: ca.MX,
+        compiled: CompileOptions | None = None,
+        linsol: str = COMPILED_LINSOL,
     ):
         self.n = int(res.numel())
         self.path, self.compile_s, self.reason = INTERPRETED, 0.0, ""
-        fns = self._functions(name, inputs, names, res, jac, "csparse" if compiled is None else COMPILED_LINSOL)
+        fns = self._functions(name, inputs, names, res, jac, "csparse" if compiled is None else linsol)
         if compiled is not None:
             parts = compile_functions(list(fns), compiled)
             if parts[0].compiled:
