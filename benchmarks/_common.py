@@ -6,19 +6,19 @@ repetition and reports medians, so that a burst of load hits both sides and the 
 
 from __future__ import annotations
 
-import contextlib
+import dataclasses
 import statistics
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import ancf_casadi as ac  # noqa: E402
-from ancf_casadi import model as model_module  # noqa: E402
 from ancf_casadi.compiled import CompiledKernel, CompileOptions, compile_kernel  # noqa: E402
 from ancf_casadi.kernel import element_kernel  # noqa: E402
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha  # noqa: E402
 
 
 def per_call(fn: Callable[[], object], min_s: float = 0.1, max_calls: int = 100000) -> float:
@@ -51,24 +51,14 @@ def compiled_kernel_of(element: str, options: CompileOptions | None = None) -> C
     return compile_kernel(element_kernel(el, law_of(element)), options)
 
 
-@contextlib.contextmanager
-def compiled_models(kernels: dict[str, CompiledKernel]) -> Iterator[None]:
-    """Models built inside this block map the compiled kernels instead of the interpreted ones.
+def compiled(model: ac.Model, options: CompileOptions) -> ac.Model:
+    """``model`` on the compiled path (``Model(compiled=options)``): its element kernels compiled and mapped,
+    and the alpha-family / BDF2 dynamic step compiled as a whole (:class:`ancf_casadi.solvers.dynamics.System`)."""
+    return dataclasses.replace(model, compiled=options)
 
-    The hook the model needs is one argument: ``element_kernel(element, law)`` returning the compiled
-    :class:`~ancf_casadi.kernel.Kernel` (``compile_kernel(element_kernel(...)).kernel``); nothing else in
-    the model changes.  Here it is swapped in for the duration of the block.
-    """
-    original = model_module.element_kernel
 
-    def patched(el, law, quadrature=None):
-        ck = kernels.get(el.name)
-        if ck is not None and quadrature is None and law == law_of(el.name):
-            return ck.kernel
-        return original(el, law, quadrature)
+class KernelOnlyAlpha(GeneralizedAlpha):
+    """Generalized-alpha whose step is not compiled as a whole: on a compiled model the step graph calls the
+    compiled kernels and solves with the sparse LU outside them (the "kernel compiled" variant)."""
 
-    model_module.element_kernel = patched
-    try:
-        yield
-    finally:
-        model_module.element_kernel = original
+    compiles_step = False

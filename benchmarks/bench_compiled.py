@@ -18,19 +18,20 @@ Measures (seconds per call, medians of interleaved repetitions; compile times ap
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import time
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from _common import compiled_kernel_of, compiled_models, interleaved, law_of, per_call
+from _common import KernelOnlyAlpha, compiled, compiled_kernel_of, interleaved, law_of, per_call
 
 import ancf_casadi as ac
 from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, compile_kernel, path_of
 from ancf_casadi.kernel import element_kernel
-from studies import pendulum
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, NewtonFunctions, System
+from ancf_casadi.solvers.dynamics.alpha import step_graph
+from ancf_casadi_studies import pendulum
 
 GEOM, MAT = np.array([0.1, 0.01, 0.01]), np.array([2e11, 0.3, 1.0])
 N_MAPPED = 1000  # elements of the mapped kernel timing
@@ -54,21 +55,18 @@ def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None, leve
         for level in levels_of.get(element, levels):
             # into the cache: compile_s is the time of this run's compile, 0 when the library was there (the
             # compile-time sweep of a cold cache is benchmarks/results/compile_sweep.log)
-            with contextlib.nullcontext():
-                ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=cache))
-                compile_s = [p.compile_s for p in ck.parts]
-                cands = {}
-                um = np.tile(u[:, None], (1, N_MAPPED))
-                for part in ("energy", "gradient", "hessian"):
-                    fi, fc = getattr(kernel, part), getattr(ck.kernel, part)
-                    for label, f in (("interpreted", fi), ("compiled", fc)):
-                        one, many = FastCall(f), FastCall(mapped(f, N_MAPPED))
-                        cands[f"{part}_{label}"] = lambda c=one, u=u: per_call(lambda: c(u, GEOM, MAT))
-                        cands[f"{part}_{label}_mapped"] = lambda c=many, u=um: (
-                            per_call(lambda: c(u, GEOM, MAT)) / N_MAPPED
-                        )
-                        cands[f"{part}_{label}_plaincall"] = lambda f=f, u=u: per_call(lambda: f(u, GEOM, MAT))
-                t = interleaved(cands, repeats)
+            ck = compile_kernel(kernel, CompileOptions(flags=(level,), cache_dir=cache))
+            compile_s = [p.compile_s for p in ck.parts]
+            cands = {}
+            um = np.tile(u[:, None], (1, N_MAPPED))
+            for part in ("energy", "gradient", "hessian"):
+                fi, fc = getattr(kernel, part), getattr(ck.kernel, part)
+                for label, f in (("interpreted", fi), ("compiled", fc)):
+                    one, many = FastCall(f), FastCall(mapped(f, N_MAPPED))
+                    cands[f"{part}_{label}"] = lambda c=one, u=u: per_call(lambda: c(u, GEOM, MAT))
+                    cands[f"{part}_{label}_mapped"] = lambda c=many, u=um: per_call(lambda: c(u, GEOM, MAT)) / N_MAPPED
+                    cands[f"{part}_{label}_plaincall"] = lambda f=f, u=u: per_call(lambda: f(u, GEOM, MAT))
+            t = interleaved(cands, repeats)
             row = {
                 "element": element,
                 "flags": level,
@@ -108,20 +106,17 @@ def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions
         ck = compiled_kernel_of(element, options)
         for n in sizes:
             ref = cantilever(element, n)
-            with compiled_models({element: ck}):
-                fast = cantilever(element, n)
-                fast.functions  # noqa: B018 - built inside the block
+            fast = compiled(cantilever(element, n), options)
             x = 1e-4 * np.random.default_rng(n).standard_normal(ref.n_free)
             fr, ff = ref.functions, fast.functions
+            args = (ref.mat, 0.0, ref.p_default)
             row = {"element": element, "n_elements": n, "kernel_path": ck.path}
             cands = {}
             # the whole Function is one library per mesh; ne's takes minutes to compile, so only its first mesh
             whole_too = element == "cable" or n == sizes[0]
             for name in ("residual", "tangent"):
                 fi, fk = getattr(fr, name), getattr(ff, name)
-                row[f"{name}_kernel_abs_diff"] = float(
-                    ca.norm_inf(ca.densify(fk(x, 1.0, ref.mat) - fi(x, 1.0, ref.mat)))
-                )
+                row[f"{name}_kernel_abs_diff"] = float(ca.norm_inf(ca.densify(fk(x, 1.0, *args) - fi(x, 1.0, *args))))
                 variants = [
                     ("interpreted", fi),
                     ("interpreted_fastcall", FastCall(fi)),
@@ -135,7 +130,7 @@ def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions
                     row[f"{name}_whole_path"] = whole.path
                     variants.append(("whole_fastcall", FastCall(whole.function)))
                 for label, f in variants:
-                    cands[f"{name}_{label}"] = lambda f=f, x=x, m=ref.mat: per_call(lambda: f(x, 1.0, m))
+                    cands[f"{name}_{label}"] = lambda f=f, x=x, a=args: per_call(lambda: f(x, 1.0, *a))
             row.update(interleaved(cands, repeats))
             rows.append(row)
             for name in ("residual", "tangent"):
@@ -152,92 +147,60 @@ def bench_assembly(repeats: int, sizes: tuple[int, ...], options: CompileOptions
     return rows
 
 
-def alpha_step_function(model, linsol: str) -> ca.Function:
-    """The alpha-family Newton iteration of ``dynamics._System.alpha_step`` (no damping) with the linear solve
-    ``linsol``: same inputs and outputs, so it can stand in for it."""
-    f = model.functions
-    M = model.mass
-    free, fixed = model.free.tolist(), model.fixed.tolist()
-    M_ff = M[free, free]
-    M_fp = M[free, fixed] if fixed else ca.DM(len(free), 0)
-    n, npf = model.n_free, len(fixed)
-    mat = ca.MX.sym("mat", 3)
-    x1, x0, v0, a0, f0 = (ca.MX.sym(s, n) for s in ("x1", "x0", "v0", "a0", "f0"))
-    h, cf = ca.MX.sym("h"), ca.MX.sym("coef", 4)
-    up1, ap1, ap0 = (ca.MX.sym(s, npf) for s in ("up1", "ap1", "ap0"))
-    R1 = f.residual_up(x1, up1, 1.0, mat)
-    K1 = f.tangent_up(x1, up1, 1.0, mat)
-    am, af, beta, gamma = cf[0], cf[1], cf[2], cf[3]
-    a1 = (x1 - x0 - h * v0 - h**2 * (0.5 - beta) * a0) / (beta * h**2)
-    v1 = v0 + h * ((1 - gamma) * a0 + gamma * a1)
-    res = ca.MX(M_ff) @ ((1 - am) * a1 + am * a0) + (1 - af) * R1 + af * f0
-    if npf:
-        res += ca.MX(M_fp) @ ((1 - am) * ap1 + am * ap0)
-    jac = ((1 - am) / (beta * h**2)) * ca.MX(M_ff) + (1 - af) * K1
-    dx = -ca.solve(jac, res, linsol)
-    return ca.Function("alpha_step", [x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat], [res, dx, a1, v1, R1])
-
-
-def step_args(model):
-    n, npf = model.n_free, model.fixed.size
-    rng = np.random.default_rng(3)
-    x = 1e-3 * rng.standard_normal(n)
-    return (
-        x,
-        x,
-        np.zeros(n),
-        np.zeros(n),
-        np.zeros(n),
-        1e-3,
-        ac_coefficients(),
-        np.zeros(npf),
-        np.zeros(npf),
-        np.zeros(npf),
-        model.mat,
-    )
-
-
-def ac_coefficients():
-    from ancf_casadi.solvers.dynamics import GeneralizedAlpha
-
-    return GeneralizedAlpha(0.8).coefficients()
+def step_args(system: System) -> list[np.ndarray]:
+    """Inputs of the alpha step of ``system`` at a perturbed state (dense vectors, for the buffer interface)."""
+    n, npf = system.n, system.n_fixed
+    x = 1e-3 * np.random.default_rng(3).standard_normal(n)
+    z = np.zeros(n)
+    coef = np.array(GeneralizedAlpha(0.8).coefficients())
+    h, t1 = np.array([1e-3]), np.array([1e-3])
+    return [x, x, z, z, z, h, coef, *(np.zeros(npf),) * 3, system.mat, t1, system.p_default]
 
 
 def bench_step(repeats: int, options: CompileOptions) -> list[dict]:
-    from ancf_casadi.solvers.dynamics import _System
-
+    """One Newton iteration of the pendulum's generalized-alpha step, through the buffer interface:
+    interpreted (sparse LU), compiled kernels with the sparse LU outside, the whole step compiled with
+    sparse QR (the default) and with LDL^T."""
     rows = []
     for element, n in (("cable", 10), ("cable", 40), ("ne", 10)):
-        ck = compiled_kernel_of(element, options)
         model = pendulum.build(element, n)
-        interp = _System(model, None).alpha_step
-        with compiled_models({element: ck}):
-            kmodel = pendulum.build(element, n)
-            kstep = _System(kmodel, None).alpha_step
+        fast_model = compiled(model, options)
+        kernel_integ = KernelOnlyAlpha(0.8)
+        interp = System(model, GeneralizedAlpha(0.8))
+        kernel = System(fast_model, kernel_integ)
         t0 = time.perf_counter()
-        whole = compile_function(alpha_step_function(model, "qr"), options)
-        compile_s = time.perf_counter() - t0
-        args = step_args(model)
-        dx_ref = np.asarray(interp(*args)[1]).ravel()
-        diffs = {
-            label: float(np.max(np.abs(np.asarray(f(*args)[1]).ravel() - dx_ref)) / np.max(np.abs(dx_ref)))
-            for label, f in (("kernel", kstep), ("whole", whole.function))
+        whole = System(fast_model, GeneralizedAlpha(0.8))  # the step compiled with sparse QR
+        build_qr = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        ldl = NewtonFunctions("alpha_step_ldl", *step_graph(whole), options, linsol="ldl")
+        build_ldl = time.perf_counter() - t0
+        fns = {
+            "interpreted": interp.stepper.function,
+            "kernel": kernel.stepper.function,
+            "whole_qr": whole.stepper.function,
+            "whole_ldl": ldl.function,
         }
-        t = interleaved(
-            {
-                label: (lambda f=f, a=args: per_call(lambda: f(*a)))
-                for label, f in (("interpreted", interp), ("kernel", kstep), ("whole", whole.function))
-            },
-            repeats,
-        )
-        row = {"element": element, "n_elements": n, "kernel_path": path_of(kstep), "whole_path": whole.path}
-        row["whole_compile_s"] = compile_s
+        args = step_args(interp)
+        calls = {k: FastCall(f) for k, f in fns.items()}
+        dx_ref = calls["interpreted"](*args)[1].copy()
+        diffs = {k: float(np.max(np.abs(c(*args)[1] - dx_ref)) / np.max(np.abs(dx_ref))) for k, c in calls.items()}
+        t = interleaved({k: (lambda c=c, a=args: per_call(lambda: c(*a))) for k, c in calls.items()}, repeats)
+        row = {
+            "element": element,
+            "n_elements": n,
+            "paths": {k: path_of(f) for k, f in fns.items()},
+            "whole_qr_compile_s": whole.compile_s,
+            "whole_ldl_compile_s": ldl.compile_s,
+            "whole_qr_build_s": build_qr,
+            "whole_ldl_build_s": build_ldl,
+        }
         row.update({f"{k}_s": v for k, v in t.items()}, rel_diff=diffs)
         rows.append(row)
         print(
-            f"step {element:5} n={n:3}  interpreted {1e6 * t['interpreted']:8.1f} us  kernel-compiled "
-            f"{1e6 * t['kernel']:8.1f} us  whole compiled (qr) {1e6 * t['whole']:8.1f} us "
-            f"(compile {compile_s:.1f} s, {whole.path})  rel. diff of dx {diffs}",
+            f"step {element:5} n={n:3}  "
+            + "  ".join(f"{k} {1e6 * v:8.1f} us" for k, v in t.items())
+            + f"  (compile qr {whole.compile_s:.1f} s, ldl {ldl.compile_s:.1f} s; {row['paths']})"
+            + f"  rel. diff of dx {max(diffs.values()):.1e}",
             flush=True,
         )
     return rows
@@ -292,15 +255,18 @@ def tables(results: dict) -> str:
     if "step" in results:
         out += [
             "One generalized-alpha Newton iteration of the pendulum (residual, Jacobian, solve), microseconds per "
-            "plain call: interpreted (csparse), kernel compiled (csparse outside), whole step compiled (sparse QR).",
+            "call through the buffer interface: interpreted (sparse LU), kernels compiled (sparse LU outside), "
+            "whole step compiled with sparse QR (the default of a compiled step) and with LDL^T; compile times "
+            "(0 on a warm cache).",
             "",
-            "| element | n | interpreted | kernel compiled | whole compiled | compile (s) |",
-            "|---|---|---|---|---|---|",
+            "| element | n | interpreted | kernel compiled | whole, QR | whole, LDL | compile QR / LDL (s) |",
+            "|---|---|---|---|---|---|---|",
         ]
         for r in results["step"]:
             out.append(
                 f"| `{r['element']}` | {r['n_elements']} | {us * r['interpreted_s']:.0f} | {us * r['kernel_s']:.0f} | "
-                f"{us * r['whole_s']:.0f} | {r['whole_compile_s']:.1f} |"
+                f"{us * r['whole_qr_s']:.0f} | {us * r['whole_ldl_s']:.0f} | "
+                f"{r['whole_qr_compile_s']:.1f} / {r['whole_ldl_compile_s']:.1f} |"
             )
     return "\n".join(out)
 
