@@ -10,10 +10,11 @@ Scenes (the table of the speed issue):
   pendulum paper Table 7: pinned, released horizontal, 1 s, dt = 1e-3, generalized-alpha rho_inf = 0.8;
            ``cable`` 10 / 40 against ANCFCable2D, ``ne`` 10 against ANCFBeam.  Accuracy: tip position at
            t = 1 s against a fine run (``cable``, 40 elements, dt = 2.5e-4, ours).
-Ours runs three ways: ``interpreted`` (the library as it is), ``fastcall`` (the same Functions called through
-casadi's buffer interface, no DM conversion per call) and ``compiled`` (element kernels compiled and mapped,
-or the whole dynamic step compiled with sparse QR, each called through the buffer interface).  Compile time
-is reported apart (zero on a warm cache).  Writes benchmarks/results/exudyn.json and, with --readme, the
+Ours runs through the public hooks: ``interpreted`` (the library as it is), ``compiled`` (``Model(compiled=...)``:
+statics on the compiled element kernels mapped over the mesh, the Newton step called through casadi's buffer
+interface; dynamics with the whole generalized-alpha step compiled, sparse QR inside) and, for the pendulum,
+``compiled_mn`` (the same with ``simulate(..., modified_newton=True)``).  Build and compile times are reported
+apart from the solve (compile zero on a warm cache).  Writes benchmarks/results/exudyn.json and, with --readme, the
 table between the markers in benchmarks/README.md.
 """
 
@@ -29,15 +30,14 @@ from pathlib import Path
 
 import casadi as ca
 import numpy as np
-from _common import compiled_kernel_of, compiled_models
+from _common import compiled, compiled_kernel_of
 from _exudyn_scenes import EI, PL, ExudynPendulum, ExudynStatic, exu
-from bench_compiled import alpha_step_function
 
 import ancf_casadi as ac
 from ancf_casadi.analytic import cantilever_elastica
-from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, path_of
-from ancf_casadi.solvers.dynamics import GeneralizedAlpha, _System, simulate
-from studies import pendulum
+from ancf_casadi.compiled import CompileOptions, FastCall, path_of
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
+from ancf_casadi_studies import pendulum
 
 warnings.filterwarnings("ignore", category=DeprecationWarning, module=r"(exudyn|__main__|bench_exudyn)")
 HERE = Path(__file__).resolve().parent
@@ -65,72 +65,62 @@ def tip_uy(model: ac.Model, x) -> float:
 
 
 class OursStatic:
-    """One static scene of ours: ``way`` in interpreted / fastcall / compiled."""
+    """One static scene of ours: ``way`` in interpreted / compiled."""
 
-    def __init__(self, element: str, n: int, way: str, kernels: dict):
+    def __init__(self, element: str, n: int, way: str, options: CompileOptions):
         t0 = time.perf_counter()
+        self.model = static_model(element, n)
         if way == "compiled":
-            with compiled_models(kernels):
-                self.model = static_model(element, n)
-                self.model.functions  # noqa: B018 - built with the compiled kernels
-        else:
-            self.model = static_model(element, n)
-            self.model.functions  # noqa: B018
+            self.model = compiled(self.model, options)
+        self.model.functions  # noqa: B018 - built (and the kernels compiled or loaded) here, not in the solve
         self.prepared = ac.Newton().prepare(self.model)
-        if way != "interpreted":
+        if way == "compiled":
             self.prepared.step = FastCall(self.model.functions.newton_step)
         self.build_s = time.perf_counter() - t0
         self.path = path_of(self.model.functions.newton_step)
         self.result = None
 
     def solve(self) -> None:
-        self.result = self.prepared.solve(self.model.x_ref, 1.0)
+        self.result = self.prepared.solve(np.zeros(self.model.n_free), 1.0)
 
     def report(self) -> dict:
         return {"tip_uy": tip_uy(self.model, self.result.x), "iterations": self.result.iterations}
 
 
-def pendulum_reference(kernels: dict, options: CompileOptions, dt: float) -> np.ndarray:
+def pendulum_reference(options: CompileOptions, dt: float) -> np.ndarray:
     """Tip at t = 1 s of the fine run: ``cable``, 40 elements, step ``dt``."""
-    ref = OursPendulum("cable", 40, "compiled", kernels, options, dt=dt)
+    ref = OursPendulum("cable", 40, "compiled", options, dt=dt)
     ref.solve()
     return ref.model.point(ref.traj.q(len(ref.traj.t) - 1), PL)[0]
 
 
 class OursPendulum:
-    def __init__(self, element: str, n: int, way: str, kernels: dict, options: CompileOptions, dt: float = 1e-3):
+    """The pendulum of ours: ``way`` in interpreted / compiled (the whole step compiled) / compiled_mn (and
+    modified Newton)."""
+
+    def __init__(self, element: str, n: int, way: str, options: CompileOptions, dt: float = 1e-3):
         t0 = time.perf_counter()
         self.dt = dt
-        self.compile_s = 0.0
-        if way == "compiled":
-            # the whole step is generated from the interpreted graphs (the element kernel inlined once, the
-            # element loop in C); code that calls already loaded libraries cannot be compiled again
-            self.model = pendulum.build(element, n)
-            self.system = _System(self.model, None)
-            tc = time.perf_counter()
-            step = compile_function(alpha_step_function(self.model, "qr"), options)
-            force = compile_function(self.system.force, options)
-            self.compile_s = time.perf_counter() - tc if not (step.cache_hit and force.cache_hit) else 0.0
-            self.path = f"{step.path} step, {force.path} force"
-            self.system.alpha_step, self.system.force = FastCall(step.function), FastCall(force.function)
-        else:
-            self.model = pendulum.build(element, n)
-            self.system = _System(self.model, None)
-            self.path = "interpreted"
-            if way == "fastcall":
-                self.system.alpha_step = FastCall(self.system.alpha_step)
-                self.system.force = FastCall(self.system.force)
+        self.model = pendulum.build(element, n)
+        if way != "interpreted":
+            self.model = compiled(self.model, options)
+        self.integrator = GeneralizedAlpha(0.8)
+        self.system = System(self.model, self.integrator)
+        self.modified = way == "compiled_mn"
+        self.compile_s = self.system.compile_s
+        self.path = f"{self.system.step_path} step"
         self.build_s = time.perf_counter() - t0 - self.compile_s
         self.traj = None
 
     def solve(self) -> None:
         self.traj = simulate(
             self.model,
-            GeneralizedAlpha(0.8),
+            self.integrator,
             t_end=1.0,
             dt=self.dt,
             store_every=round(1.0 / self.dt),
             system=self.system,
+            modified_newton=self.modified,
         )
 
     def report(self) -> dict:
@@ -172,6 +162,9 @@ def run_scene(label: str, makers: dict, repeats: int) -> dict:
     return out
 
 
+WAYS = ("interpreted", "compiled", "compiled_mn", "exudyn")
+
+
 def fit_exponent(ns, ts) -> float:
     return float(np.polyfit(np.log(ns), np.log(ts), 1)[0])
 
@@ -180,7 +173,7 @@ def scaling(results: dict) -> dict:
     """Fitted exponent k of t ~ n^k of each way over the static cable meshes it solved (and their range)."""
     statics = [s for s in results["scenes"] if s["scene"] == "static" and s["element"] == "cable"]
     out = {}
-    for way in ("interpreted", "fastcall", "compiled", "exudyn"):
+    for way in WAYS:
         pts = [(s["n_elements"], s["runs"][way]["solve_s"]) for s in statics if way in s["runs"]]
         if len(pts) >= 2:
             out[way] = {"exponent": fit_exponent(*zip(*pts, strict=True)), "n": [p[0] for p in pts]}
@@ -201,7 +194,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir)
     t0 = time.perf_counter()
-    kernels = {el: compiled_kernel_of(el, options) for el in ("cable", "ne")}
+    kernels = {el: compiled_kernel_of(el, options) for el in ("cable", "ne")}  # into the cache
     kernel_compile_s = time.perf_counter() - t0
     print(f"compiled kernels: {', '.join(f'{k} {v.path}' for k, v in kernels.items())} ({kernel_compile_s:.1f} s)")
     results = {
@@ -219,8 +212,8 @@ def main(argv=None) -> int:
         scenes = [("cable", n) for n in args.sizes] + [("ne", 100)]
         for element, n in scenes:
             makers = {
-                way: (lambda element=element, n=n, way=way: OursStatic(element, n, way, kernels))
-                for way in ("interpreted", "fastcall", "compiled")
+                way: (lambda element=element, n=n, way=way: OursStatic(element, n, way, options))
+                for way in ("interpreted", "compiled")
             }
             if exu is not None:
                 makers["exudyn"] = lambda element=element, n=n: ExudynStatic(element, n)
@@ -232,13 +225,13 @@ def main(argv=None) -> int:
             print_scene(results["scenes"][-1])
     if "pendulum" in args.parts:
         tr0 = time.perf_counter()
-        ref = pendulum_reference(kernels, options, args.reference_dt)
+        ref = pendulum_reference(options, args.reference_dt)
         print(f"pendulum reference tip at 1 s {ref} ({time.perf_counter() - tr0:.1f} s)")
         results["pendulum_reference_tip"] = [float(v) for v in ref[:2]]
         for element, n in ((e, int(k)) for e, k in (sc.split(":") for sc in args.pendulum)):
             makers = {
-                way: (lambda element=element, n=n, way=way: OursPendulum(element, n, way, kernels, options))
-                for way in ("interpreted", "fastcall", "compiled")
+                way: (lambda element=element, n=n, way=way: OursPendulum(element, n, way, options))
+                for way in ("interpreted", "compiled", "compiled_mn")
             }
             if exu is not None:
                 makers["exudyn"] = lambda element=element, n=n: ExudynPendulum(element, n)
@@ -268,22 +261,28 @@ def print_scene(s: dict) -> None:
 
 
 def table(results: dict) -> str:
-    ways = ("interpreted", "fastcall", "compiled", "exudyn")
+    ours = WAYS[:-1]
     lines = [
         "| scene | elements | "
-        + " | ".join(f"{w} (s)" for w in ways)
-        + " | compiled / Exudyn | error: "
-        + " / ".join(ways)
+        + " | ".join(f"{w} (s)" for w in WAYS)
+        + " | ratio ours / Exudyn: "
+        + " / ".join(ours)
+        + " | build + compile (s): "
+        + " / ".join(ours)
+        + " | error: "
+        + " / ".join(WAYS)
         + " |",
-        "|---|---|" + "---|" * (len(ways) + 2),
+        "|---|---|" + "---|" * (len(WAYS) + 3),
     ]
     for s in results["scenes"]:
         r = s["runs"]
-        cells = [f"{r[w]['solve_s']:.4g}" if w in r else "-" for w in ways]
-        ratio = f"{r['compiled']['solve_s'] / r['exudyn']['solve_s']:.2f}" if "compiled" in r and "exudyn" in r else "-"
-        errs = " / ".join(f"{r[w]['error']:.1e}" if w in r else "-" for w in ways)
+        ex = r.get("exudyn", {}).get("solve_s")
+        cells = [f"{r[w]['solve_s']:.4g}" if w in r else "-" for w in WAYS]
+        ratios = " / ".join(f"{r[w]['solve_s'] / ex:.2f}" if w in r and ex else "-" for w in ours)
+        builds = " / ".join(f"{r[w]['build_s']:.2f} + {r[w]['compile_s']:.1f}" if w in r else "-" for w in ours)
+        errs = " / ".join(f"{r[w]['error']:.1e}" if w in r else "-" for w in WAYS)
         name = f"{s['scene']} `{s['element']}`" + (" vs ANCFBeam" if s["element"] == "ne" else " vs ANCFCable2D")
-        lines.append(f"| {name} | {s['n_elements']} | " + " | ".join(cells) + f" | {ratio} | {errs} |")
+        lines.append(f"| {name} | {s['n_elements']} | " + " | ".join(cells) + f" | {ratios} | {builds} | {errs} |")
     if "scaling_exponent" in results:
         lines.append("")
         lines.append(

@@ -9,8 +9,8 @@ integrate (build of the step Functions apart), the Newton iterations and the tim
 layout, loaded from ``git show`` into this process), so before and after run side by side in one process;
 it needs the model Functions of that revision's signature.  The tip of every variant is compared with
 the first one's (``tip_diff_m``).  Variants: ``baseline`` (optional), ``newton`` (full Newton, the
-default), ``modified`` (modified Newton, ``simulate(..., modified_newton=True)``).  Interpreted casadi (no
-code generation).
+default), ``modified`` (modified Newton, ``simulate(..., modified_newton=True)``), and with ``--compiled``
+``compiled`` / ``compiled_mod`` (the whole step compiled, ``Model(compiled=...)``; compile time in the build).
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _common import compiled  # noqa: E402
+
+from ancf_casadi.compiled import CompileOptions  # noqa: E402
 from ancf_casadi.solvers import dynamics  # noqa: E402
 from ancf_casadi_studies import pendulum  # noqa: E402
 
@@ -44,8 +47,9 @@ def baseline_module(rev: str):
     return mod
 
 
-def variants(baseline) -> dict:
-    """name -> (build(model, integrator) -> system, run(model, integrator, system) -> trajectory)."""
+def variants(baseline, options: CompileOptions | None = None) -> dict:
+    """name -> (build(model, integrator) -> system, run(model, integrator, system) -> trajectory); with
+    ``options`` also the compiled step (``Model(compiled=options)``), full and modified Newton."""
     out = {}
     if baseline is not None:
         out["baseline"] = (
@@ -60,21 +64,29 @@ def variants(baseline) -> dict:
         lambda m, integ: dynamics.System(m, integ),
         lambda m, integ, s: dynamics.simulate(m, integ, t_end=1.0, dt=1e-3, system=s, modified_newton=True),
     )
+    if options is not None:
+        for name, modified in (("compiled", False), ("compiled_mod", True)):
+            out[name] = (
+                lambda m, integ: dynamics.System(compiled(m, options), integ),
+                lambda m, integ, s, mod=modified: dynamics.simulate(
+                    s.model, integ, t_end=1.0, dt=1e-3, system=s, modified_newton=mod
+                ),
+            )
     return out
 
 
-def run(repeat: int, baseline) -> list[dict]:
+def run(repeat: int, baseline, options: CompileOptions | None = None) -> list[dict]:
     rows = []
     integ = dynamics.GeneralizedAlpha(0.8)
     for element in ("cable", "ne"):
         found, systems, models = {}, {}, {}
-        for name, (build, _) in variants(baseline).items():
+        for name, (build, _) in variants(baseline, options).items():
             models[name] = model = pendulum.build(element, 10)  # its own: the model caches its Functions
             t0 = time.perf_counter()
             systems[name] = build(model, integ)
             found[name] = {"build_s": time.perf_counter() - t0, "wall_s": []}
         for _ in range(repeat):  # interleaved
-            for name, (_, go) in variants(baseline).items():
+            for name, (_, go) in variants(baseline, options).items():
                 tr = go(models[name], integ, systems[name])
                 found[name]["wall_s"].append(tr.wall_s)
                 found[name]["iterations"] = tr.newton_iterations
@@ -112,10 +124,14 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--baseline", default=None, help="git revision of the single-file dynamics module")
+    p.add_argument("--compiled", action="store_true", help="add the compiled step (full and modified Newton)")
+    p.add_argument("--opt", default="2", help="the -O level of the compiled step")
+    p.add_argument("--cache-dir", default=None)
     p.add_argument("--out", type=Path, default=Path("ancf-out") / "benchmarks")
     args = p.parse_args(argv)
     baseline = baseline_module(args.baseline) if args.baseline else None
-    rows = run(args.repeat, baseline)
+    options = CompileOptions(flags=(f"-O{args.opt}",), cache_dir=args.cache_dir) if args.compiled else None
+    rows = run(args.repeat, baseline, options)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "integrators.json"
     path.write_text(json.dumps(rows, indent=2))

@@ -57,6 +57,10 @@ class AlphaStepper:
         self.coefficients = coefficients
         self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile)
         self.function = self.functions.function
+        # the inputs fixed for the system (coefficients, material, parameters) are set once, not every step
+        self.functions.set_all(*[None] * 6, coefficients, *[None] * 3, system.mat, None, system.p_default)
+        beta = coefficients[2]
+        self._est_factor = abs(beta - 1.0 / 6.0) / system.scale
 
     def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
         s = self.system
@@ -69,13 +73,13 @@ class AlphaStepper:
         up1, _, ap1 = s.support(t1)
         _, _, ap0 = s.support(state.t)
         x, v, a = state.x, state.v, state.a
-        self.functions.set_all(None, x, v, a, state.f, h, self.coefficients, up1, ap1, ap0, s.mat, t1, s.p_default)
+        self.functions.set_all(None, x, v, a, state.f, h, None, up1, ap1, ap0, None, t1)
         x1, it, status = newton.solve(self.functions, x + h * v + 0.5 * h**2 * a, s.scale, (h,))
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         _, _, beta, gamma = self.coefficients
         a1, v1 = update(x1, x, v, a, h, beta, gamma)
-        est = float(np.max(np.abs(h**2 * abs(beta - 1.0 / 6.0) * (a1 - a) / s.scale)))
+        est = h**2 * float(np.max(np.abs((a1 - a) * self._est_factor)))
         return Step(State(t1, x1, v1, a1, s.force(x1, up1, t1), h), status, it, est)
 
 

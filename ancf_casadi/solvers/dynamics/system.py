@@ -72,6 +72,7 @@ class System:
         self._force = NumericFunction(
             ca.Function("force", [x, up, mat, t, p], [calls.residual(model, x, up, mat, t, p)], names, ["R"])
         )
+        self._force.set(2, self.mat)  # the material is fixed for the system: set once
         U, W = calls.energy(model, x, up, mat, t, p)
         self._energy = NumericFunction(ca.Function("energy", [x, up, mat, t, p], [U, W], names, ["U", "W"]))
         vf = ca.MX.sym("v", model.dofs.n_dofs)
@@ -117,7 +118,12 @@ class System:
 
     def force(self, x, up, t: float, p=None) -> np.ndarray:
         """R(x, up, t, p) as a new array."""
-        return self._force(x, up, self.mat, t, self.p_default if p is None else p)[0].copy()
+        f = self._force
+        f.set(0, x)
+        f.set(1, up)
+        f.set(3, t)
+        f.set(4, self.p_default if p is None else p)
+        return f()[0].copy()
 
     def damping_force(self, v) -> np.ndarray:
         if self._C_np is None:
