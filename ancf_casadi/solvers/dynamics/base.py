@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Protocol
 import casadi as ca
 import numpy as np
 
+from ...blas import single_threaded
 from ...compiled import COMPILED, INTERPRETED, CompileOptions, compile_functions
 from ...solution import Status
 
@@ -198,6 +199,10 @@ class Newton:
                 if size < self.tol:
                     return z, it, Status.CONVERGED
             return z, self.max_iter, Status.NEWTON_FAILED
+        with single_threaded():  # a dense matrix-vector product of this size must not wake BLAS threads
+            return self._solve_modified(fns, z, scale, key)
+
+    def _solve_modified(self, fns: NewtonFunctions, z: np.ndarray, scale, key: tuple) -> tuple[np.ndarray, int, Status]:
         fresh = False
         if self._inv is None or key != self._key:
             self._refresh(fns, z, key)
