@@ -79,7 +79,7 @@ class AlphaStepper:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         _, _, beta, gamma = self.coefficients
         a1, v1 = update(x1, x, v, a, h, beta, gamma)
-        est = h**2 * float(np.max(np.abs((a1 - a) * self._est_factor)))
+        est = h**2 * float(abs((a1 - a) * self._est_factor).max(initial=0.0))
         return Step(State(t1, x1, v1, a1, s.force(x1, up1, t1), h), status, it, est)
 
 
