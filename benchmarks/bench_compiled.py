@@ -1,6 +1,7 @@
 """Compiled against interpreted evaluation: element kernels, assembled residual/tangent, one dynamic step.
 
-    python benchmarks/bench_compiled.py [--repeats 5] [--opt-levels 0 1 2 3] [--opt 1] [--out benchmarks/results]
+    python benchmarks/bench_compiled.py [--repeats 5] [--opt-levels 0 1 2 3] [--opt 1] [--elements cable ne shen]
+                                        [--parts kernels assembly step] [--out benchmarks/results]
 
 Measures (seconds per call, medians of interleaved repetitions; compile times apart):
   kernels    energy, gradient and Hessian of one element of ``cable``, ``ne`` and ``shen``: interpreted (SX
@@ -43,10 +44,12 @@ def mapped(f: ca.Function, n: int) -> ca.Function:
     return ca.Function(f"{f.name()}_x{n}", [u, geom, mat], f.map(n).call([u, geom, mat]))
 
 
-def bench_kernels(repeats: int, levels: tuple[str, ...], cache: str | None, levels_of: dict) -> list[dict]:
+def bench_kernels(
+    repeats: int, levels: tuple[str, ...], cache: str | None, levels_of: dict, elements: tuple[str, ...]
+) -> list[dict]:
     rows = []
     rng = np.random.default_rng(0)
-    for element in ("cable", "ne", "shen"):
+    for element in elements:
         el = ac.get_element(element)
         t0 = time.perf_counter()
         kernel = element_kernel(el, law_of(element))
@@ -287,6 +290,7 @@ def main(argv=None) -> int:
     p.add_argument("--opt", default="1", help="the -O level of the compiled path in the assembly and step runs")
     p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000])
     p.add_argument("--parts", nargs="+", default=["kernels", "assembly", "step"])
+    p.add_argument("--elements", nargs="+", default=["cable", "ne", "shen"], help="elements of the kernel part")
     p.add_argument("--cache-dir", default=None)
     p.add_argument("--readme", action="store_true", help="write the tables into benchmarks/README.md")
     p.add_argument("--out", type=Path, default=Path(__file__).resolve().parent / "results")
@@ -299,6 +303,7 @@ def main(argv=None) -> int:
             tuple(f"-O{k}" for k in args.opt_levels),
             args.cache_dir,
             {"ne": ("-O0", "-O1"), "shen": ("-O0",)},  # their Hessians take minutes (shen: 10 min at -O0)
+            tuple(args.elements),
         )
     if "assembly" in args.parts:
         results["assembly"] = bench_assembly(args.repeats, tuple(args.sizes), options)
