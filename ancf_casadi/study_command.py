@@ -52,7 +52,12 @@ def cmd_study(args) -> int:
         results = module.run(fast=args.fast)
         for path in module.save(results, args.out):
             print(path)
-        failed = list(failures(results))
+        # a run recorded twice (its trajectory and its summary) is reported once, where it is found first
+        failed = list(
+            {
+                (status, detail): (where, status, detail) for where, status, detail in reversed(list(failures(results)))
+            }.values()
+        )[::-1]
         expected = getattr(module, "EXPECTED_FAILURES", "")
         for where, status, detail in failed:
             tag = " (expected: see the study)" if expected else ""
