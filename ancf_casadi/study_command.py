@@ -52,12 +52,10 @@ def cmd_study(args) -> int:
         results = module.run(fast=args.fast)
         for path in module.save(results, args.out):
             print(path)
-        # a run recorded twice (its trajectory and its summary) is reported once, where it is found first
-        failed = list(
-            {
-                (status, detail): (where, status, detail) for where, status, detail in reversed(list(failures(results)))
-            }.values()
-        )[::-1]
+        found = list(failures(results))
+        # a run recorded twice (its trajectory and its summary: the same last key) is reported once
+        unique = {(w.split(".")[-1], st, d): (w, st, d) for w, st, d in reversed(found)}
+        failed = list(unique.values())[::-1]
         expected = getattr(module, "EXPECTED_FAILURES", "")
         for where, status, detail in failed:
             tag = " (expected: see the study)" if expected else ""
