@@ -13,42 +13,185 @@ Columns ``element,t,tip_x,tip_y,kinetic,strain,potential,total,tip_deflection`` 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 import ancf_casadi as ac
 from ancf_casadi.progress import Progress
-from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
+from ancf_casadi.solvers.dynamics import BDF2, GeneralizedAlpha, Newmark, RadauIIA, simulate
 
 from ._cli import study_main
-from ._io import save_figure, write_tables
+from ._io import save_figure, write_csv, write_tables
 
 NAME = "spinup_prescribed"
 TITLE = "Spin-up with a prescribed hub angle (Simo & Vu-Quoc 1986): geometric stiffening"
 COLUMNS = ("element", "t", "tip_x", "tip_y", "kinetic", "strain", "potential", "total", "tip_deflection")
+CONVERGENCE_COLUMNS = (
+    "element", "table", "n_elements", "dt", "status", "min_tip_deflection_m", "t_min_s", "residual_oscillation_m",
+    "steady_stretch_m", "max_error_vs_reference_m", "min_error_vs_reference_m",
+)  # fmt: skip
+STRETCH_COLUMNS = (
+    "integrator", "element", "n_elements", "dt", "status", "mean_stretch_m", "analytic_m", "rel_error_vs_analytic",
+    "rel_diff_vs_radau", "richardson_1_m", "max_abs_deflection_m",
+)  # fmt: skip
+REFERENCE = ("cable5", 20, 2.5e-3)  # the converged reference: the best element at the finest mesh and step
 L, EA, EI, RHOA = 10.0, 2.8e7, 1.4e4, 1.2
 H = math.sqrt(12 * EI / EA)
 E, RHO = EA / H**2, RHOA / H**2
 
 
-def build(element: str, n: int) -> ac.Model:
-    from ancf_casadi.constraints import RotatingClamp, SpinUpHistory
+SPINUP = ac.SpinUpHistory(6.0, 15.0)
 
+
+def build(element: str, n: int, history=SPINUP) -> ac.Model:
     beam = ac.Beam(element, L, H, H, n)
-    return ac.Model(beam, ac.plane_stress(E, 0.0, density=RHO), [RotatingClamp(0.0, SpinUpHistory(6.0, 15.0))])
+    return ac.Model(beam, ac.plane_stress(E, 0.0, density=RHO), [ac.RotatingClamp(0.0, history)])
+
+
+@dataclass(frozen=True)
+class ConstantRate:
+    """A hub turning at the constant rate ``rate`` (rad/s) from theta = 0 at t = 0."""
+
+    rate: float = 6.0
+
+    def __call__(self, t: float) -> tuple[float, float, float]:
+        return self.rate * t, self.rate, 0.0
+
+
+def analytic_stretch(rate: float = 6.0) -> float:
+    """Tip stretch of a uniform bar spinning at ``rate`` about its root, small strain:
+    N(X) = rho A w^2 (L^2 - X^2) / 2, u(L) = int N / EA dX = rho A w^2 L^3 / (3 EA)."""
+    return RHOA * rate**2 * L**3 / (3 * EA)
+
+
+def hub_frame(tr, history=SPINUP) -> tuple[np.ndarray, np.ndarray]:
+    """(axial stretch, deflection) of the tip in the hub frame: the tip position turned back by -theta(t),
+    less the reference tip (L, 0)."""
+    pos = tr.point_history()
+    th = np.array([history(t)[0] for t in tr.t])
+    c, s = np.cos(th), np.sin(th)
+    return c * pos[:, 0] + s * pos[:, 1] - L, -s * pos[:, 0] + c * pos[:, 1]
 
 
 def hub_frame_deflection(tr) -> np.ndarray:
-    from ancf_casadi.constraints import SpinUpHistory
+    return hub_frame(tr)[1]
 
-    hist = SpinUpHistory(6.0, 15.0)
-    pos = tr.point_history()
-    out = []
-    for t, p in zip(tr.t, pos, strict=True):
-        th = hist(t)[0]
-        out.append(-math.sin(th) * p[0] + math.cos(th) * p[1])
-    return np.array(out)
+
+def prestretched_state(model: ac.Model, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """(x0, v0) of the free coordinates for the beam at theta = 0 turning rigidly at ``rate`` and stretched
+    by the small-strain centrifugal field u(X) = k (L^2 X - X^3 / 3) / 2, k = rho A w^2 / EA (no lateral
+    contraction: nu = 0).  The map is r(X, Y) = (X + u(X)) e_x + Y e_y, so a coordinate with n
+    X-derivatives is d^n (X + u) / dX^n e_x, one with a Y-derivative e_y; the velocity is w e_z x r."""
+    k = RHOA * rate**2 / EA
+    beam, dofs = model.beam, model.dofs
+    derivs = (
+        lambda X: X + 0.5 * k * (L**2 * X - X**3 / 3),
+        lambda X: 1 + 0.5 * k * (L**2 - X**2),
+        lambda X: -k * X,
+        lambda X: -k + 0 * X,
+    )
+    q = model.q_ref.copy()
+    for node, X in enumerate(beam.node_x):
+        for coord in beam.element.parsed:
+            nx, ny, _ = coord.derivative
+            i, j = dofs.index(node, coord.name, 0), dofs.index(node, coord.name, 1)
+            if ny == 0:
+                q[i] = derivs[nx](X) if nx < 4 else 0.0
+            elif nx == 0 and ny == 1:
+                q[i], q[j] = 0.0, 1.0
+            if coord.order == 0:
+                q[j] = coord.at[0] * beam.height
+    qd = np.zeros_like(q)
+    qd[0::2], qd[1::2] = -rate * q[1::2], rate * q[0::2]
+    return (q - model.q_ref)[model.free], qd[model.free]
+
+
+def _turn(q: np.ndarray, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    out = q.copy()
+    out[0::2], out[1::2] = c * q[0::2] - s * q[1::2], s * q[0::2] + c * q[1::2]
+    return out
+
+
+def equilibrium_state(model: ac.Model, rate: float, settle: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """(x0, v0) near the discrete steady rotation of ``model`` at theta = 0: the analytic pre-stretched
+    state run for ``settle`` seconds by Radau IIA (L-stable: it annihilates the fast axial vibration that
+    the state's mismatch starts, and its damping of the slow rotation is of order (w h)^6), turned back by
+    -rate * settle.  (A low-order dissipative scheme would leave the beam bent back by its drag.)"""
+    x0, v0 = prestretched_state(model, rate)
+    tr = simulate(model, RadauIIA(), t_end=settle, dt=1e-2, x0=x0, v0=v0, store_every=10**6)
+    if not tr.ok:
+        raise RuntimeError(f"settling the steady rotation failed: {tr.detail}")
+    q = _turn(tr.q(len(tr.t) - 1), -rate * tr.t[-1])
+    qd = np.zeros_like(q)
+    qd[0::2], qd[1::2] = -rate * q[1::2], rate * q[0::2]
+    return (q - model.q_ref)[model.free], qd[model.free]
+
+
+def constant_rate_stretch(
+    element: str, n: int, integrator, dt: float, t_end: float, rate: float = 6.0, start=None
+) -> dict:
+    """Mean hub-frame tip stretch of a run at the constant rate ``rate`` from ``start`` (x0, v0; default
+    the analytic pre-stretched state)."""
+    model = build(element, n, ConstantRate(rate))
+    x0, v0 = prestretched_state(model, rate) if start is None else start
+    tr = simulate(model, integrator, t_end=t_end, dt=dt, x0=x0, v0=v0)
+    stretch, defl = hub_frame(tr, ConstantRate(rate))
+    return {
+        "status": tr.status.value,
+        "mean_stretch_m": float(np.mean(stretch[1:])) if tr.ok else float("nan"),
+        "stretch_range_m": float(np.ptp(stretch)),
+        "max_abs_deflection_m": float(np.max(np.abs(defl))),
+    }
+
+
+INTEGRATORS = (
+    ("generalized_alpha(0.8)", GeneralizedAlpha(0.8)),
+    ("generalized_alpha(1.0)", GeneralizedAlpha(1.0)),
+    ("newmark", Newmark()),
+    ("bdf2", BDF2()),
+    ("radau_iia", RadauIIA()),
+)
+
+
+def stretch_by_integrator(element: str, n: int, dts, t_end: float, rate: float = 6.0) -> list[dict]:
+    """Mean tip stretch at the constant ``rate`` of each integrator at each step, from the settled steady
+    rotation; against the analytic bar and against Radau IIA at the smallest step (the converged value of
+    the same mesh: the difference is the integrator's alone)."""
+    model = build(element, n, ConstantRate(rate))
+    start = equilibrium_state(model, rate)
+    rows = []
+    for name, integ in INTEGRATORS:
+        for dt in dts:
+            r = constant_rate_stretch(element, n, integ, dt, t_end, rate, start)
+            rows.append({"integrator": name, "element": element, "n_elements": n, "dt": dt, **r})
+    ref = next(r["mean_stretch_m"] for r in rows if r["integrator"] == "radau_iia" and r["dt"] == min(dts))
+    exact = analytic_stretch(rate)
+    for r in rows:
+        r["analytic_m"] = exact
+        r["rel_error_vs_analytic"] = r["mean_stretch_m"] / exact - 1
+        r["rel_diff_vs_radau"] = r["mean_stretch_m"] / ref - 1
+    return rows
+
+
+def stretch_by_mesh(element: str, meshes, dt: float, t_end: float, rate: float = 6.0) -> list[dict]:
+    """Mean tip stretch at the constant ``rate`` against the mesh (generalized-alpha 0.8): the clamp fixes
+    r_X = e_r, so the root's axial strain is held at zero and the stretch converges like 1/n."""
+    rows = []
+    for n in meshes:
+        model = build(element, n, ConstantRate(rate))
+        r = constant_rate_stretch(element, n, GeneralizedAlpha(0.8), dt, t_end, rate, equilibrium_state(model, rate))
+        rows.append({"integrator": "generalized_alpha(0.8)", "element": element, "n_elements": n, "dt": dt, **r})
+    exact = analytic_stretch(rate)
+    for r, prev in zip(rows[1:], rows[:-1], strict=True):
+        ratio = r["n_elements"] / prev["n_elements"]
+        r["richardson_1_m"] = (ratio * r["mean_stretch_m"] - prev["mean_stretch_m"]) / (ratio - 1)
+    for r in rows:
+        r["analytic_m"] = exact
+        r["rel_error_vs_analytic"] = r["mean_stretch_m"] / exact - 1
+    return rows
 
 
 def linear_without_stiffening(t_end: float, dt: float = 1e-3, n_modes: int = 4) -> tuple[np.ndarray, np.ndarray]:
@@ -86,32 +229,90 @@ def linear_without_stiffening(t_end: float, dt: float = 1e-3, n_modes: int = 4) 
     return ts, np.array(tip)
 
 
+def metrics(tr, reference=None) -> dict:
+    """The hub-frame measures of one spin-up run: the minimum deflection (near t = 7 s), the residual
+    oscillation after the ramp (half the peak-to-peak deflection for t > 15 s), the mean tip stretch after
+    the ramp, and the largest deflection difference from ``reference`` (interpolated to this run's times)."""
+    stretch, defl = hub_frame(tr)
+    k, after = int(np.argmin(defl)), tr.t > SPINUP.ramp + 1e-9
+    out = {
+        "status": tr.status.value,
+        "min_tip_deflection_m": float(defl[k]),
+        "t_min_s": float(tr.t[k]),
+        "residual_oscillation_m": float(0.5 * np.ptp(defl[after])) if after.any() else None,
+        "steady_stretch_m": float(np.mean(stretch[after])) if after.any() else None,
+    }
+    if reference is not None:
+        ref_t, ref_defl = reference
+        diff = defl - np.interp(tr.t, ref_t, ref_defl)
+        out["max_error_vs_reference_m"] = float(np.max(np.abs(diff)))
+        out["min_error_vs_reference_m"] = float(defl[k] - np.min(ref_defl))
+    return out
+
+
+def _spin(element: str, n: int, dt: float, t_end: float):
+    model = build(element, n)
+    return simulate(model, GeneralizedAlpha(0.8), t_end=t_end, dt=dt, store_every=max(1, int(round(0.05 / dt))))
+
+
 def run(fast: bool = False, progress: bool | None = None) -> dict:
+    """The spin-up of every element, against the reference (cable5, the finest mesh and step: ``REFERENCE``),
+    with mesh and step tables; the constant-rate stretch by integrator and by mesh against the analytic bar."""
     t_end = 4.0 if fast else 30.0
     cases = (
         (("cable", 10, 1e-2), ("cable5", 5, 1e-2))
         if fast
         else (("cable", 10, 5e-3), ("cable5", 10, 5e-3), ("ne", 10, 5e-3))
     )
-    trajs, rows, summary = {}, [], {}
-    bar = Progress(len(cases), "spin-up (prescribed)", progress)
+    ref_case = ("cable5", 5, 5e-3) if fast else REFERENCE
+    meshes = {} if fast else {"cable": (5, 20), "cable5": (5, 20), "ne": (5,)}
+    steps = {} if fast else {"cable": (1e-2, 2.5e-3), "cable5": (1e-2, 2.5e-3), "ne": (1e-2,)}
+    bar = Progress(len(cases) + 1 + sum(map(len, meshes.values())) + sum(map(len, steps.values())) + 2, NAME, progress)
+    ref_tr = _spin(*ref_case, t_end)
+    reference = (ref_tr.t, hub_frame(ref_tr)[1])
+    bar.advance("reference")
+    trajs, rows, summary, table = {}, [], {}, []
     for element, n, dt in cases:
-        tr = simulate(
-            build(element, n), GeneralizedAlpha(0.8), t_end=t_end, dt=dt, store_every=max(1, int(round(0.05 / dt)))
-        )
-        defl = hub_frame_deflection(tr)
+        tr = _spin(element, n, dt, t_end)
+        defl = hub_frame(tr)[1]
         trajs[element] = (tr, defl)
         for r, dfl in zip(tr.rows(), defl, strict=True):
             rows.append({"element": element, **r, "tip_deflection": float(dfl)})
-        summary[element] = {
-            "status": tr.status.value,
-            "n_elements": n,
-            "dt": dt,
-            "wall_s": tr.wall_s,
-            "max_abs_tip_deflection_m": float(np.max(np.abs(defl))),
-            "final_tip_deflection_m": float(defl[-1]),
-        }
+        m = metrics(tr, reference)
+        summary[element] = {"n_elements": n, "dt": dt, "wall_s": tr.wall_s, **m}
+        summary[element]["max_abs_tip_deflection_m"] = float(np.max(np.abs(defl)))
+        summary[element]["final_tip_deflection_m"] = float(defl[-1])
+        table.append({"element": element, "table": "both", "n_elements": n, "dt": dt, **m})
         bar.advance(element)
+        for kind, values in (("mesh", meshes.get(element, ())), ("step", steps.get(element, ()))):
+            for v in values:
+                nn, h = (v, dt) if kind == "mesh" else (n, v)
+                table.append(
+                    {
+                        "element": element,
+                        "table": kind,
+                        "n_elements": nn,
+                        "dt": h,
+                        **metrics(_spin(element, nn, h, t_end), reference),
+                    }
+                )
+                bar.advance(f"{element} {kind} {v:g}")
+    table.sort(key=lambda r: (r["element"], r["n_elements"], -r["dt"]))
+    summary["reference"] = {"element": ref_case[0], "n_elements": ref_case[1], "dt": ref_case[2], **metrics(ref_tr)}
+    summary["convergence"] = table
+    t_rate = 0.5 if fast else 2.0
+    by_integrator = stretch_by_integrator(
+        "cable", 2 if fast else 4, (2e-2, 1e-2) if fast else (2e-2, 1e-2, 5e-3), t_rate
+    )
+    bar.advance("stretch by integrator")
+    by_mesh = stretch_by_mesh("cable", (2, 4) if fast else (2, 4, 8, 16), 1e-2, t_rate)
+    bar.advance("stretch by mesh")
+    summary["constant_rate"] = {
+        "rate_rad_s": 6.0,
+        "analytic_stretch_m": analytic_stretch(),
+        "by_integrator": by_integrator,
+        "by_mesh": by_mesh,
+    }
     ts, lin = linear_without_stiffening(t_end)
     keep = slice(None, None, 50)
     summary["linear_without_stiffening"] = {
@@ -120,18 +321,24 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     }
     for t, dfl in zip(ts[keep], lin[keep], strict=True):
         rows.append({"element": "linear_no_stiffening", "t": float(t), "tip_deflection": float(dfl)})
-    return {"rows": rows, "summary": summary, "trajs": trajs, "linear": (ts, lin)}
+    return {"rows": rows, "summary": summary, "trajs": trajs, "linear": (ts, lin), "reference": reference}
 
 
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
-    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
+    summary = results["summary"]
+    paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, summary)
+    paths.append(write_csv(out_dir / f"{NAME}_convergence.csv", summary["convergence"], CONVERGENCE_COLUMNS))
+    rate = summary["constant_rate"]
+    paths.append(write_csv(out_dir / f"{NAME}_stretch.csv", rate["by_integrator"] + rate["by_mesh"], STRETCH_COLUMNS))
     from ancf_casadi.plotting import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for i, (el, (tr, defl)) in enumerate(results["trajs"].items()):
         axes[0].plot(tr.t, defl, color=f"C{i}", label=f"{ac.get_element(el).label} (ANCF)")
+    ref_t, ref_defl = results["reference"]
+    axes[0].plot(ref_t, ref_defl, "k:", lw=1, label="reference")
     ts, lin = results["linear"]
     ok = np.isfinite(lin) & (np.abs(lin) < 5)
     axes[0].plot(ts[ok], lin[ok], "k--", label="linear, no geometric stiffening")
