@@ -30,11 +30,11 @@ TITLE = "Spin-up with a prescribed hub angle (Simo & Vu-Quoc 1986): geometric st
 COLUMNS = ("element", "t", "tip_x", "tip_y", "kinetic", "strain", "potential", "total", "tip_deflection")
 CONVERGENCE_COLUMNS = (
     "element", "table", "n_elements", "dt", "status", "min_tip_deflection_m", "t_min_s", "residual_oscillation_m",
-    "steady_stretch_m", "max_error_vs_reference_m", "min_error_vs_reference_m",
+    "steady_stretch_m", "steady_elongation_m", "max_error_vs_reference_m", "min_error_vs_reference_m",
 )  # fmt: skip
 STRETCH_COLUMNS = (
-    "integrator", "element", "n_elements", "dt", "status", "mean_stretch_m", "analytic_m", "rel_error_vs_analytic",
-    "rel_diff_vs_radau", "richardson_1_m", "max_abs_deflection_m",
+    "integrator", "element", "n_elements", "dt", "status", "mean_stretch_m", "mean_elongation_m", "analytic_m",
+    "rel_error_vs_analytic", "rel_diff_vs_radau", "richardson_1_m", "max_abs_deflection_m",
 )  # fmt: skip
 REFERENCE = ("cable5", 20, 2.5e-3)  # the converged reference: the best element at the finest mesh and step
 L, EA, EI, RHOA = 10.0, 2.8e7, 1.4e4, 1.2
@@ -73,6 +73,28 @@ def hub_frame(tr, history=SPINUP) -> tuple[np.ndarray, np.ndarray]:
     th = np.array([history(t)[0] for t in tr.t])
     c, s = np.cos(th), np.sin(th)
     return c * pos[:, 0] + s * pos[:, 1] - L, -s * pos[:, 0] + c * pos[:, 1]
+
+
+def elongation(tr, n_gauss: int = 6) -> np.ndarray:
+    """Centreline elongation int |r_X| dX - L at the stored times: the axial stretch without the
+    foreshortening that a bent beam adds to its hub-frame tip position (Gauss rule per element)."""
+    from ancf_casadi.assembly import point_matrix
+
+    m = tr.model
+    xg, wg = np.polynomial.legendre.leggauss(n_gauss)
+    le = m.beam.length / m.beam.n_elements
+    rows, weights = [], []
+    for e in range(m.beam.n_elements):
+        for x, w in zip(e * le + 0.5 * le * (xg + 1), 0.5 * le * wg, strict=True):
+            idx, _, s_x = point_matrix(m.dofs, float(x))
+            b = np.zeros((2, m.dofs.n_dofs))
+            b[:, idx] = s_x
+            rows.append(b)
+            weights.append(w)
+    B = np.vstack(rows)
+    qs = np.array([tr.q(k) for k in range(len(tr.t))])
+    r_x = (qs @ B.T).reshape(len(tr.t), -1, 2)
+    return np.linalg.norm(r_x, axis=2) @ np.array(weights) - m.beam.length
 
 
 def hub_frame_deflection(tr) -> np.ndarray:
@@ -142,6 +164,7 @@ def constant_rate_stretch(
     return {
         "status": tr.status.value,
         "mean_stretch_m": float(np.mean(stretch[1:])) if tr.ok else float("nan"),
+        "mean_elongation_m": float(np.mean(elongation(tr)[1:])) if tr.ok else float("nan"),
         "stretch_range_m": float(np.ptp(stretch)),
         "max_abs_deflection_m": float(np.max(np.abs(defl))),
     }
@@ -167,12 +190,12 @@ def stretch_by_integrator(element: str, n: int, dts, t_end: float, rate: float =
         for dt in dts:
             r = constant_rate_stretch(element, n, integ, dt, t_end, rate, start)
             rows.append({"integrator": name, "element": element, "n_elements": n, "dt": dt, **r})
-    ref = next(r["mean_stretch_m"] for r in rows if r["integrator"] == "radau_iia" and r["dt"] == min(dts))
+    ref = next(r["mean_elongation_m"] for r in rows if r["integrator"] == "radau_iia" and r["dt"] == min(dts))
     exact = analytic_stretch(rate)
     for r in rows:
         r["analytic_m"] = exact
-        r["rel_error_vs_analytic"] = r["mean_stretch_m"] / exact - 1
-        r["rel_diff_vs_radau"] = r["mean_stretch_m"] / ref - 1
+        r["rel_error_vs_analytic"] = r["mean_elongation_m"] / exact - 1
+        r["rel_diff_vs_radau"] = r["mean_elongation_m"] / ref - 1
     return rows
 
 
@@ -187,10 +210,10 @@ def stretch_by_mesh(element: str, meshes, dt: float, t_end: float, rate: float =
     exact = analytic_stretch(rate)
     for r, prev in zip(rows[1:], rows[:-1], strict=True):
         ratio = r["n_elements"] / prev["n_elements"]
-        r["richardson_1_m"] = (ratio * r["mean_stretch_m"] - prev["mean_stretch_m"]) / (ratio - 1)
+        r["richardson_1_m"] = (ratio * r["mean_elongation_m"] - prev["mean_elongation_m"]) / (ratio - 1)
     for r in rows:
         r["analytic_m"] = exact
-        r["rel_error_vs_analytic"] = r["mean_stretch_m"] / exact - 1
+        r["rel_error_vs_analytic"] = r["mean_elongation_m"] / exact - 1
     return rows
 
 
@@ -231,8 +254,9 @@ def linear_without_stiffening(t_end: float, dt: float = 1e-3, n_modes: int = 4) 
 
 def metrics(tr, reference=None) -> dict:
     """The hub-frame measures of one spin-up run: the minimum deflection (near t = 7 s), the residual
-    oscillation after the ramp (half the peak-to-peak deflection for t > 15 s), the mean tip stretch after
-    the ramp, and the largest deflection difference from ``reference`` (interpolated to this run's times)."""
+    oscillation after the ramp (half the peak-to-peak deflection for t > 15 s), the mean tip stretch in the
+    hub frame and the mean centreline elongation after the ramp, and the largest deflection difference from
+    ``reference`` (interpolated to this run's times)."""
     stretch, defl = hub_frame(tr)
     k, after = int(np.argmin(defl)), tr.t > SPINUP.ramp + 1e-9
     out = {
@@ -241,6 +265,7 @@ def metrics(tr, reference=None) -> dict:
         "t_min_s": float(tr.t[k]),
         "residual_oscillation_m": float(0.5 * np.ptp(defl[after])) if after.any() else None,
         "steady_stretch_m": float(np.mean(stretch[after])) if after.any() else None,
+        "steady_elongation_m": float(np.mean(elongation(tr)[after])) if after.any() else None,
     }
     if reference is not None:
         ref_t, ref_defl = reference
