@@ -8,6 +8,17 @@ bounded.  For contrast, the linear floating-frame beam without geometric stiffen
 the centrifugal softening -theta'^2 w but not the stiffening of the axial tension) diverges once
 theta' exceeds its first frequency.  Section: square, h = w = sqrt(12 EI / EA), nu = 0.
 Columns ``element,t,tip_x,tip_y,kinetic,strain,potential,total,tip_deflection`` (deflection in the hub frame).
+
+Each element is measured against ``REFERENCE`` (cable5 at the finest mesh and step) by the minimum deflection
+near t = 7 s, the residual oscillation after the ramp and the largest difference over the run, with mesh and
+step tables (``_convergence.csv``).  At the constant rate w the axial stretch is compared with the bar's
+rho A w^2 L^3 / (3 EA) (``_stretch.csv``), from the settled steady rotation, by mesh (the clamp fixes
+r_X = e_r, holding the root's strain at zero: an O(1/n) error, removed by Richardson extrapolation) and by
+integrator at two or three steps.  Generalized-alpha blends the forces, (1 - alpha_f) R(x_{n+1}) +
+alpha_f R(x_n); forces at the blended configuration, which lies inside the circle, would shorten the beam
+by alpha_f (1 - alpha_f) (w h)^2 / 2 of its length, many times the centrifugal strain.  The elongation
+int |r_X| dX - L is reported beside the hub-frame tip stretch, which also holds the foreshortening of any
+bending vibration (BDF2's backward-Euler start excites one of O(h^2)).
 """
 
 from __future__ import annotations

@@ -41,8 +41,8 @@ def test_generalized_alpha_does_not_stretch_a_spinning_beam():
     At w h = 0.12 its mean elongation at constant rate matches Radau IIA's (order 5) within 0.5 % (measured
     0.2 %, the same as Newmark's, which blends nothing).  Forces evaluated at the blended configuration
     (1 - alpha_f) x_{n+1} + alpha_f x_n, which lies inside the circle, would shorten the beam by
-    alpha_f (1 - alpha_f) (w h)^2 / 2 = 1.8e-3 of its length: the solver would stretch it by about 30 times
-    the centrifugal stretch to compensate."""
+    alpha_f (1 - alpha_f) (w h)^2 / 2 = 1.8e-3 of its length, so the solver stretches it to compensate
+    (such a variant gives 0.018 m here, 36 times the centrifugal stretch: far outside the tolerance)."""
     model = sp.build("cable", 4, sp.ConstantRate(RATE))
     start = sp.equilibrium_state(model, RATE)
 
