@@ -292,18 +292,18 @@ def _spin(element: str, n: int, dt: float, t_end: float):
 
 
 def run(fast: bool = False, progress: bool | None = None) -> dict:
-    """The spin-up of every element, against the reference (cable5, the finest mesh and step: ``REFERENCE``),
-    with mesh and step tables; the constant-rate stretch by integrator and by mesh against the analytic bar."""
+    """The spin-up of every element against ``REFERENCE``, with its step table (``table`` = step: the
+    element's mesh, steps down to the reference's) and mesh table (mesh: at the reference's step); the
+    constant-rate stretch by integrator and by mesh against the analytic bar."""
     t_end = 4.0 if fast else 30.0
     cases = (
         (("cable", 10, 1e-2), ("cable5", 5, 1e-2))
         if fast
-        else (("cable", 10, 5e-3), ("cable5", 10, 5e-3), ("ne", 10, 5e-3))
+        else tuple((el, 10, 5e-3) for el in ("cable", "cable5", "ne"))
     )
     ref_case = ("cable5", 5, 5e-3) if fast else REFERENCE
-    meshes = {} if fast else {"cable": (5, 20), "cable5": (5, 20), "ne": (5,)}
-    steps = {} if fast else {"cable": (1e-2, 2.5e-3), "cable5": (1e-2, 2.5e-3), "ne": (1e-2,)}
-    bar = Progress(len(cases) + 1 + sum(map(len, meshes.values())) + sum(map(len, steps.values())) + 2, NAME, progress)
+    steps, meshes = ((), ()) if fast else ((1e-2, REFERENCE[2]), (5, 10, 20))
+    bar = Progress(len(cases) * (1 + len(steps) + len(meshes) - 1) + 3, NAME, progress)
     ref_tr = _spin(*ref_case, t_end)
     reference = (ref_tr.t, hub_frame(ref_tr)[1])
     bar.advance("reference")
@@ -312,27 +312,18 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
         tr = _spin(element, n, dt, t_end)
         defl = hub_frame(tr)[1]
         trajs[element] = (tr, defl)
-        for r, dfl in zip(tr.rows(), defl, strict=True):
-            rows.append({"element": element, **r, "tip_deflection": float(dfl)})
+        rows += [{"element": element, **r, "tip_deflection": float(d)} for r, d in zip(tr.rows(), defl, strict=True)]
         m = metrics(tr, reference)
         summary[element] = {"n_elements": n, "dt": dt, "wall_s": tr.wall_s, **m}
         summary[element]["max_abs_tip_deflection_m"] = float(np.max(np.abs(defl)))
         summary[element]["final_tip_deflection_m"] = float(defl[-1])
-        table.append({"element": element, "table": "both", "n_elements": n, "dt": dt, **m})
+        table.append({"element": element, "table": "main", "n_elements": n, "dt": dt, **m})
         bar.advance(element)
-        for kind, values in (("mesh", meshes.get(element, ())), ("step", steps.get(element, ()))):
-            for v in values:
-                nn, h = (v, dt) if kind == "mesh" else (n, v)
-                table.append(
-                    {
-                        "element": element,
-                        "table": kind,
-                        "n_elements": nn,
-                        "dt": h,
-                        **metrics(_spin(element, nn, h, t_end), reference),
-                    }
-                )
-                bar.advance(f"{element} {kind} {v:g}")
+        runs = [("step", n, h) for h in steps] + [("mesh", nn, ref_case[2]) for nn in meshes if nn != n]
+        for kind, nn, h in runs:
+            m = metrics(_spin(element, nn, h, t_end), reference)
+            table.append({"element": element, "table": kind, "n_elements": nn, "dt": h, **m})
+            bar.advance(f"{element} n = {nn}, dt = {h:g}")
     table.sort(key=lambda r: (r["element"], r["n_elements"], -r["dt"]))
     summary["reference"] = {"element": ref_case[0], "n_elements": ref_case[1], "dt": ref_case[2], **metrics(ref_tr)}
     summary["convergence"] = table
