@@ -325,6 +325,14 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
             table.append({"element": element, "table": kind, "n_elements": nn, "dt": h, **m})
             bar.advance(f"{element} n = {nn}, dt = {h:g}")
     table.sort(key=lambda r: (r["element"], r["n_elements"], -r["dt"]))
+    for element, *_ in cases:  # the steady elongation, its O(1/n) clamp error removed (two finest meshes)
+        fine = [r for r in table if r["element"] == element and r["dt"] == ref_case[2] and r["steady_elongation_m"]]
+        if len(fine) >= 2:
+            a, b = sorted(fine, key=lambda r: r["n_elements"])[-2:]
+            k = b["n_elements"] / a["n_elements"]
+            x = (k * b["steady_elongation_m"] - a["steady_elongation_m"]) / (k - 1)
+            summary[element]["steady_elongation_extrapolated_m"] = x
+            summary[element]["steady_elongation_extrapolated_rel_error"] = x / analytic_stretch() - 1
     summary["reference"] = {"element": ref_case[0], "n_elements": ref_case[1], "dt": ref_case[2], **metrics(ref_tr)}
     summary["convergence"] = table
     t_rate = 0.5 if fast else 2.0
