@@ -303,7 +303,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     )
     ref_case = ("cable5", 5, 5e-3) if fast else REFERENCE
     steps, meshes = ((), ()) if fast else ((1e-2, REFERENCE[2]), (5, 10, 20))
-    bar = Progress(len(cases) * (1 + len(steps) + len(meshes) - 1) + 3, NAME, progress)
+    bar = Progress(3 + sum(1 + len(steps) + sum(m != n for m in meshes) for _, n, _ in cases), NAME, progress)
     ref_tr = _spin(*ref_case, t_end)
     reference = (ref_tr.t, hub_frame(ref_tr)[1])
     bar.advance("reference")
@@ -382,14 +382,14 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     axes[0].set_ylabel("tip deflection in the hub frame (m)")
     axes[0].set_title("spin-up to 6 rad/s: bounded with stiffening, diverging without")
     axes[0].legend(fontsize=8)
-    from ancf_casadi.constraints import SpinUpHistory
-
-    hist = SpinUpHistory(6.0, 15.0)
-    axes[1].plot(ts, [hist(t)[1] for t in ts], label="hub rate (rad/s)")
-    axes[1].axhline(3.516 * math.sqrt(EI / (RHOA * L**4)), color="r", ls=":", label="first bending frequency at rest")
+    for i, (el, (tr, defl)) in enumerate(results["trajs"].items()):
+        err = np.abs(defl - np.interp(tr.t, ref_t, ref_defl))
+        axes[1].semilogy(tr.t[1:], np.maximum(err[1:], 1e-12), color=f"C{i}", label=ac.get_element(el).label)
+    axes[1].axvline(SPINUP.ramp, color="0.6", ls=":", label="end of the ramp (6 rad/s)")
     axes[1].set_xlabel("t (s)")
+    axes[1].set_ylabel("|deflection - reference| (m)")
     axes[1].legend(fontsize=8)
-    axes[1].set_title("prescribed hub angular velocity")
+    axes[1].set_title("difference from the reference (cable5, finest mesh and step)")
     paths.append(save_figure(fig, out_dir / f"{NAME}.png"))
     return paths
 
