@@ -54,7 +54,7 @@ def cmd_study(args) -> int:
             print(path)
         found = list(failures(results))
         # a run recorded twice (its trajectory and its summary: the same last key) is reported once
-        unique = {(w.split(".")[-1], st, d): (w, st, d) for w, st, d in reversed(found)}
+        unique = {(w if ", " in w else w.split(".")[-1], st, d): (w, st, d) for w, st, d in reversed(found)}
         failed = list(unique.values())[::-1]
         expected = getattr(module, "EXPECTED_FAILURES", "")
         for where, status, detail in failed:

@@ -224,3 +224,29 @@ def test_unreachable_moment_on_ne_ends_within_a_minute(tmp_path):
     code, _, result = _solve(tmp_path, text)
     assert time.perf_counter() - start < 60
     assert code in (0, 1) and result["status"]
+
+
+def test_a_failed_run_recorded_twice_is_reported_once(monkeypatch, tmp_path, capsys):
+    """A study keeps a trajectory and its summary record: one failed run, one line; two rows that differ
+    only in a decimal step size stay two lines."""
+    import sys
+    from types import ModuleType, SimpleNamespace
+
+    from ancf_casadi import cli, study_command
+    from ancf_casadi.solution import Status
+
+    module = ModuleType("fake_study2")
+    module.TITLE = "fake"
+    bad = SimpleNamespace(status=Status.NEWTON_FAILED, detail="at t = 0.006")
+    rows = [{"element": "ne", "dt": d, "status": "diverged", "reason": "blow-up"} for d in (0.01, 0.02)]
+    module.run = lambda fast=False: {
+        "trajectories": {"ne_ans": bad},
+        "summary": {"elements": {"ne_ans": {"status": "newton_failed", "detail": "at t = 0.006"}}},
+        "rows": rows,
+    }
+    module.save = lambda results, out: []
+    monkeypatch.setitem(sys.modules, "fake_study2", module)
+    monkeypatch.setattr(study_command, "_studies", lambda: {"fake2": "fake_study2"})
+    assert cli.main(["study", "fake2", "--out", str(tmp_path)]) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 3, lines
