@@ -55,7 +55,7 @@ class Clamp(_Still):
     """Clamp the node at X = ``at``.
 
     ``preset = "full"`` fixes the element's ``clamp_fixes`` coordinates; ``"paper"`` leaves the element's
-    ``paper_clamp_free`` components free (the root section may contract laterally, REPRODUCTION.md);
+    ``paper_clamp_free`` components free (the root section may contract laterally, studies/data/REPRODUCTION.md);
     ``free`` adds components to leave free (``"r_Y-.y"``).
     """
 

@@ -1,6 +1,6 @@
 """Shared driver of the paper's static tables (Tables 2, 3 and 5): tip displacement against mesh.
 
-Settings (REPRODUCTION.md): Green–Lagrange strain, St. Venant–Kirchhoff; plane stress with the shear
+Settings (studies/data/REPRODUCTION.md): Green–Lagrange strain, St. Venant–Kirchhoff; plane stress with the shear
 factor 10(1+nu)/(12+11nu) for the planar elements, Lamé with the same factor on the three shear moduli
 for ``shen`` (run in 3D with the beam's real section); Gauss 5 x 5 (Om–Sh 5 x 3, Shen 5 x 5 x 5); dead
 tip force at the centreline point (L, 0); tip moment through the exact rotation potential; the paper's

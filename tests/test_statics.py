@@ -138,7 +138,8 @@ def test_ipopt_refuses_a_non_conservative_moment():
 
 
 def test_moment_formulations_agree_at_small_rotation():
-    """Eq. 22 (Newton) and the exact rotation potential (IPOPT) differ by < 1e-8 m on Table 3 (REPRODUCTION.md)."""
+    """Eq. 22 (Newton) and the exact rotation potential (IPOPT) differ by < 1e-8 m on Table 3
+    (studies/data/REPRODUCTION.md)."""
     tips = []
     for form, solver in (("eq22", ac.Newton()), ("rotation", ac.Ipopt())):
         model = slender_ne(n=5, load=ac.PointMoment(1.0, -10.0, form))

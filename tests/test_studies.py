@@ -46,7 +46,7 @@ def test_full_clamp_is_stiffer_for_the_elements_whose_paper_clamp_frees_the_sect
     assert full["omsh"] == pytest.approx(paper["omsh"], abs=1e-12)  # Om-Sh's paper clamp is the full clamp
     for e in ("ne", "patsh", "shen"):
         assert abs(full[e]) < abs(paper[e]) - 1e-4
-    assert full["ne"] == pytest.approx(-0.01944, abs=1e-5)  # REPRODUCTION.md: "about -0.01944"
+    assert full["ne"] == pytest.approx(-0.01944, abs=1e-5)  # studies/data/REPRODUCTION.md: "about -0.01944"
 
 
 def test_elastica_against_published_values():
@@ -56,7 +56,7 @@ def test_elastica_against_published_values():
         tip = ac.analytic.cantilever_elastica(alpha)
         assert tip.ux == pytest.approx(-dh, abs=1e-5)
         assert tip.uy == pytest.approx(-dv, abs=1e-5)
-    # small loads: linear theory uy = alpha / 3; REPRODUCTION.md quotes 0.0199918 for Table 2
+    # small loads: linear theory uy = alpha / 3; studies/data/REPRODUCTION.md quotes 0.0199918 for Table 2
     assert ac.analytic.cantilever_elastica(1e-4).uy == pytest.approx(-1e-4 / 3, rel=1e-6)
     assert ac.analytic.cantilever_elastica(0.06).uy == pytest.approx(-0.0199918, abs=1e-7)
 

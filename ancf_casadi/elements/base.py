@@ -29,7 +29,7 @@ class Element:
         clamp_fixes: the coordinates a ``full`` clamp fixes (``None``: all of them).  A clamp fixes position
             and orientation (and, for the elements with a section, the section), never a curvature, so
             ``cable5`` declares ``("r", "r_X")``.
-        paper_clamp_free: components left free by the paper's clamp (REPRODUCTION.md).
+        paper_clamp_free: components left free by the paper's clamp (studies/data/REPRODUCTION.md).
         label: the name used in the paper's tables.
         description: what the element is for.
         energy_density: its strain energy density ``(field, law, mat) -> psi``; ``None`` is the continuum
