@@ -169,6 +169,14 @@ class _Scaled:
         if self.history is not None:
             object.__setattr__(self, "history", History.parse(self.history))
 
+    def _check_point_value(self, dofs: DofMap) -> None:
+        """A load at the centreline point ``at`` with a value (or history) of the beam's dimension."""
+        dofs.beam.locate(getattr(self, "at"), "at")  # noqa: B009
+        if self.history is not None:
+            self._check_history(dofs.beam.dim)
+        else:
+            _vector("value", getattr(self, "value"), dofs.beam.dim)  # noqa: B009
+
     def _check_history(self, size: int) -> None:
         if self.history is not None and len(self.history.values[0]) != size:
             raise ValueError(
@@ -191,11 +199,7 @@ class PointForce(_Scaled):
         self._init_value()
 
     def validate(self, dofs: DofMap, material: Material | None = None) -> None:
-        dofs.beam.locate(self.at, "at")
-        if self.history is not None:
-            self._check_history(dofs.beam.dim)
-        else:
-            _vector("value", self.value, dofs.beam.dim)
+        self._check_point_value(dofs)
 
     def _operator(self, dofs: DofMap) -> tuple[list[int], np.ndarray]:
         beam = dofs.beam
@@ -379,8 +383,7 @@ class FollowerForce(_Scaled):
         self._init_value()
 
     def validate(self, dofs: DofMap, material: Material | None = None) -> None:
-        dofs.beam.locate(self.at, "at")
-        self._check_history(dofs.beam.dim) if self.history is not None else _vector("value", self.value, dofs.beam.dim)
+        self._check_point_value(dofs)
         if not has_frame(dofs):
             name = dofs.beam.element.name
             raise ValueError(f"kind: element {name!r} has no section frame for a 'follower' force to turn with")
