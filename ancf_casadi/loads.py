@@ -20,9 +20,8 @@ Point moments, three formulations (``MomentFormulation``):
 * ``SECTION`` (planar, conservative): the same with the rotation of the cross-section, the angle of r_Y
   at the centreline point.  In a shear-deformable element a moment on r_X must reach the section through
   shear of the loaded element; on the section it is the resultant of the end tractions of pure bending.
-* ``EQ22`` (the paper): the generalised force of Eq. 22,
-  ``M_z S_X^T r_Y / (|r_X| |r_Y|)`` (+ the M_x, M_y terms in 3D); configuration dependent and
-  not the gradient of a potential, so only residual-based solvers (Newton) accept it.
+* ``EQ22`` (the paper): the generalised force of Eq. 22, ``M_z S_X^T r_Y / (|r_X| |r_Y|)`` (+ the M_x, M_y
+  terms in 3D); configuration dependent, no potential: only residual-based solvers (Newton) accept it.
 
 A point moment M_z on a planar beam is already a follower moment (its axis e_z turns with every planar
 section), so there is no separate follower moment; :class:`FollowerForce` is the force that turns.
