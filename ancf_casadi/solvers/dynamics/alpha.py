@@ -74,7 +74,8 @@ class AlphaStepper:
         _, _, ap0 = s.support(state.t)
         x, v, a = state.x, state.v, state.a
         self.functions.set_all(None, x, v, a, state.f, h, None, up1, ap1, ap0, None, t1)
-        x1, it, status = newton.solve(self.functions, x + h * v + 0.5 * h**2 * a, s.scale, (h,))
+        safe = x + h * v  # the start where the extrapolated acceleration misleads Newton (base.safe_start)
+        x1, it, status = newton.solve(self.functions, safe + 0.5 * h**2 * a, s.scale, (h,), safe)
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
         _, _, beta, gamma = self.coefficients

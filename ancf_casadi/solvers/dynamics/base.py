@@ -180,6 +180,22 @@ class NewtonFunctions:
         return self._jac()[0].reshape(self.n, self.n, order="F")
 
 
+def safe_start(z0: np.ndarray, fallback: np.ndarray | None, scale) -> float:
+    """The scaled distance max |z0 - fallback| / scale that the first Newton increment from ``z0`` must stay
+    below for ``z0`` to be kept (0: no fallback, or none needed).
+
+    The alpha family predicts x_{n+1} = x + h v + h^2 a / 2: exact to O(h^3) on a smooth motion, but on a
+    fine mesh the consistent accelerations carry the stiff (axial, element-scale) modes that the step does
+    not resolve (omega h >> 1), and their extrapolated part h^2 a / 2 can throw Newton out of its basin
+    (1000 cable elements of the pendulum at dt = 1e-3 diverge from the second step on).  A first increment
+    at least as large as that extrapolated part says so; Newton then restarts from x + h v, which costs one
+    iteration where it happens and nothing elsewhere."""
+    if fallback is None:
+        return 0.0
+    d = float(abs((z0 - fallback) / scale).max(initial=0.0))
+    return d if math.isfinite(d) else 0.0
+
+
 class Newton:
     """The Newton iteration of one run: full Newton (the exact Jacobian and its sparse LU every iteration,
     in the step Function), or modified Newton (the inverse of a dense Jacobian kept across iterations and
@@ -193,15 +209,26 @@ class Newton:
         self._key: tuple | None = None
         self.jacobians = 0
 
-    def solve(self, fns: NewtonFunctions, z0: np.ndarray, scale, key: tuple) -> tuple[np.ndarray, int, Status]:
+    def solve(
+        self, fns: NewtonFunctions, z0: np.ndarray, scale, key: tuple, fallback: np.ndarray | None = None
+    ) -> tuple[np.ndarray, int, Status]:
         """Solve for input 0 of ``fns`` (its other inputs set by the caller); ``key`` identifies the
-        coefficients of the step's Jacobian (a kept Jacobian with another key is refreshed)."""
+        coefficients of the step's Jacobian (a kept Jacobian with another key is refreshed).
+
+        ``fallback`` is a safer start than ``z0`` (a predictor without its extrapolated part): where the
+        first increment from ``z0`` is not smaller than the distance from ``z0`` to ``fallback``, the
+        extrapolation did more harm than good and the iteration starts again from ``fallback``
+        (:func:`safe_start`)."""
         z = np.array(z0, dtype=float)
+        jump = safe_start(z, fallback, scale)
         if not self.modified:
             for it in range(1, self.max_iter + 1):
                 fns.full.set(0, z)
                 dz = fns.full()[1]
                 size = float(abs(dz / scale).max(initial=0.0))  # nan or inf for a non-finite dz (the method: 2x faster)
+                if jump and it == 1 and not size < jump:
+                    z[...] = fallback
+                    continue
                 if not math.isfinite(size):
                     return z, it, Status.NEWTON_FAILED
                 z += dz
@@ -209,9 +236,11 @@ class Newton:
                     return z, it, Status.CONVERGED
             return z, self.max_iter, Status.NEWTON_FAILED
         with single_threaded():  # a dense matrix-vector product of this size must not wake BLAS threads
-            return self._solve_modified(fns, z, scale, key)
+            return self._solve_modified(fns, z, scale, key, fallback, jump)
 
-    def _solve_modified(self, fns: NewtonFunctions, z: np.ndarray, scale, key: tuple) -> tuple[np.ndarray, int, Status]:
+    def _solve_modified(
+        self, fns: NewtonFunctions, z: np.ndarray, scale, key: tuple, fallback, jump: float
+    ) -> tuple[np.ndarray, int, Status]:
         fresh = False
         if self._inv is None or key != self._key:
             self._refresh(fns, z, key)
@@ -220,6 +249,9 @@ class Newton:
         for it in range(1, self.max_iter + 1):
             dz = -(self._inv @ fns.residual(z))
             size = float(abs(dz / scale).max(initial=0.0))
+            if jump and it == 1 and not size < jump:
+                z[...] = fallback
+                continue
             if not math.isfinite(size):
                 self._inv = None  # keep no Jacobian of a failed iteration
                 return z, it, Status.NEWTON_FAILED

@@ -130,16 +130,30 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     args = [xa, va, aa, fa, h, cf, up1, mat, tt, p]
     # predictor: Taylor to the third order, the jerk from the last two accelerations (none at the start)
     jerk = ca.if_else(hp > 0, (aa - ap) / ca.fmax(hp, 1e-300), ca.MX.zeros(n))
-    xk = xa + h * va + 0.5 * h**2 * aa + h**3 / 6 * jerk
+    safe = xa + h * va  # the restart where the extrapolation misleads Newton (base.safe_start)
+    xk = safe + 0.5 * h**2 * aa + h**3 / 6 * jerk
+    jump = ca.mmax(ca.fabs(xk - safe) * scale_inv)
     need = ca.fmax(ca.fmax(full, renew), ca.fmax(1 - valid, h != hF))
     Fk = fac_sw(need, xk, F, *args)
     facs, fresh, last = need, need, ca.MX(ca.inf)
     conv, bad, its = ca.MX(0.0), ca.MX(0.0), ca.MX(0.0)
-    for _ in range(max_iter):
+    for i in range(max_iter):
         active = (1 - conv) * (1 - bad)
         xn, size = it_sw(active, xk, Fk, *args)
-        finite = size < ca.inf
         its += active
+        if i == 0:
+            # the first increment not below the extrapolated part of the predictor: restart from x + h v
+            # (refactored there where the Jacobian is the step's own), this iteration spent
+            back = (jump > 0) * (1 - (size < jump))
+            xk = ca.if_else(back, safe, xn)
+            redo = back * ca.fmax(full, renew)
+            Fk = fac_sw(redo, xk, Fk, *args)
+            facs += redo
+            fresh = ca.fmax(fresh * (1 - back), redo)
+            size = ca.if_else(back, ca.inf, size)  # no verdict on this iteration (and no contraction measured)
+            active = active * (1 - back)
+            xn = xk
+        finite = size < ca.inf
         # converged: the increment below tol, or (with a Jacobian of this step; Hairer & Wanner IV.8) the
         # error bound of a linearly contracting iteration, theta / (1 - theta) |dx|, theta = |dx| / |dx before|
         theta = size / last
