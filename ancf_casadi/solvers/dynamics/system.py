@@ -63,7 +63,10 @@ class System:
             self._C_np: np.ndarray | None = np.array(ca.densify(self.C))
         else:
             self.C, self._C_np = None, None
-        self._chol = np.linalg.cholesky(np.array(ca.densify(self.M_ff)))
+        # M_ff a = b by casadi's sparse LDL^T (M_ff is banded: linear in the size; a dense Cholesky and two
+        # general dense solves were O(n^3), 2 x 1.3 s for the initial acceleration of 1000 cable elements)
+        b = ca.MX.sym("b", self.n)
+        self._mass_solve = NumericFunction(ca.Function("mass_solve", [b], [ca.solve(ca.MX(self.M_ff), b, "ldl")]))
         self._static_support = None if model.moving_supports else model.prescribed_motion(0.0)
         x, up = ca.MX.sym("x", self.n), ca.MX.sym("up", self.n_fixed)
         mat, t, p = ca.MX.sym("mat", 3), ca.MX.sym("t"), ca.MX.sym("p", self.n_params)
@@ -144,8 +147,7 @@ class System:
         rhs = -(self.force(x, up, t, p) + self.damping_force(v))
         if ap.size:
             rhs -= self._M_fp_np @ ap
-        y = np.linalg.solve(self._chol, rhs)
-        return np.linalg.solve(self._chol.T, y)
+        return self._mass_solve(rhs)[0].copy()
 
     def energies(self, t: float, x, v, tracker: MomentTracker, p=None) -> tuple[float, float, float]:
         """(kinetic, strain, potential) at a stored state; ``tracker`` is the run's moment bookkeeping."""
