@@ -26,6 +26,7 @@ import numpy as np
 
 from ...compiled import INTERPRETED, CompileOptions, compile_function
 from .alpha import step_graph, update
+from .band import band_functions, find_blocks
 from .base import NumericFunction
 
 if TYPE_CHECKING:
@@ -72,14 +73,18 @@ def unsupported(system: System) -> str:
 def _factor_functions(sp: ca.Sparsity) -> tuple[ca.Function, ca.Function, int]:
     """(factor: J -> F, solve: (F, b) -> J^-1 b, size of F) for the symmetric sparsity ``sp``: up to
     :data:`SX_FACTOR_MAX` unknowns the LDL^T factors on SX (straight-line code, kept across iterations);
-    beyond, F is the Jacobian itself and each solve factorises it with casadi's sparse LDL^T (its code
-    independent of the size, so the compile stays short on large meshes)."""
+    beyond, where the Jacobian is block tridiagonal (a chain of elements, :mod:`.band`), its block LDL^T
+    factors (kept likewise, the code independent of the size); otherwise F is the Jacobian itself and each
+    solve factorises it with casadi's sparse LDL^T."""
     n = sp.size1()
     if n > SX_FACTOR_MAX:
+        blocks = find_blocks(sp)
+        if blocks is not None:
+            return band_functions(sp, blocks)
         Jx, bx = ca.MX.sym("J", sp), ca.MX.sym("b", n)
         Fx = ca.MX.sym("F", sp.nnz())
         factor = ca.Function("chunk_ldl_factor", [Jx], [Jx.nz[:]], ["J"], ["F"])
-        solve = ca.Function("chunk_ldl_solve", [Fx, bx], [ca.solve(ca.MX(sp, Fx), bx, "qr")], ["F", "b"], ["x"])
+        solve = ca.Function("chunk_ldl_solve", [Fx, bx], [ca.solve(ca.MX(sp, Fx), bx, "ldl")], ["F", "b"], ["x"])
         return factor, solve, sp.nnz()
     J = ca.SX.sym("J", sp)
     D, LT, perm = ca.ldl(J, True)
