@@ -98,6 +98,59 @@ def _factor_functions(sp: ca.Sparsity) -> tuple[ca.Function, ca.Function, int]:
     return factor, solve, int(packed.numel())
 
 
+def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun, fac_sw) -> ca.Function:
+    """The Newton loop of a step, ``max_iter`` iterations unrolled: iteration i and the rest are one
+    short-circuit, so that a converged step jumps over the rest of its loop at once (a skip per unused
+    iteration copied x and the factors 25 times a step: a fifth of the time at 1000 elements).  Inputs: go on
+    (1/0), the loop state (x, F, factorisations, fresh, last |dx|, converged, failed, iterations), then the
+    step's data (as ``it_fun``'s), tol, full, renew, contraction, the restart point and its distance."""
+    S = ca.MX.sym
+    st = [S("x", n), S("F", nF), S("facs"), S("fresh"), S("last"), S("conv"), S("bad"), S("its")]
+    args = [S("xa", n), S("va", n), S("aa", n), S("fa", n), S("h"), S("cf", 4), S("up1", nf), S("mat", 3)]
+    args += [S("tt"), S("p", n_params)]
+    tol, full, renew, contraction = S("tol"), S("full"), S("renew"), S("contraction")
+    safe, jump = S("safe", n), S("jump")
+    ins = [*st, *args, tol, full, renew, contraction, safe, jump]
+    nxt: ca.Function | None = None
+    for i in reversed(range(max_iter)):
+        xk, Fk, facs, fresh, last, conv, bad, its = st
+        xn, size = it_fun(xk, Fk, *args)
+        its = its + 1
+        active = ca.MX(1.0)
+        if i == 0:
+            # the first increment not below the extrapolated part of the predictor: restart from x + h v
+            # (refactored there where the Jacobian is the step's own), this iteration spent
+            back = (jump > 0) * (1 - (size < jump))
+            xn = ca.if_else(back, safe, xn)
+            redo = back * ca.fmax(full, renew)
+            Fk = fac_sw(redo, xn, Fk, *args)
+            facs = facs + redo
+            fresh = ca.fmax(fresh * (1 - back), redo)
+            size = ca.if_else(back, ca.inf, size)  # no verdict on this iteration (and no contraction measured)
+            active = 1 - back
+        finite = size < ca.inf
+        # converged: the increment below tol, or (with a Jacobian of this step; Hairer & Wanner IV.8) the
+        # error bound of a linearly contracting iteration, theta / (1 - theta) |dx|, theta = |dx| / |dx before|
+        theta = size / last
+        bound = ca.if_else(ca.logic_and(last < ca.inf, theta < 1), size * theta / ca.fmax(1 - theta, 1e-300), ca.inf)
+        now = active * finite * ca.fmax(size < tol, renew * (bound < tol))
+        bad = bad + active * (1 - finite)
+        conv = conv + now
+        going = active * (1 - now) * finite
+        # modified Newton (renew = 0) refreshes as the per-step loop does, never twice in a row; with a
+        # Jacobian per step (renew = 1) every slow iteration refreshes: Newton until it contracts fast
+        refresh = going * ca.fmax(full, (size > contraction * last) * ca.fmax(renew, 1 - fresh))
+        Fk = fac_sw(refresh, xn, Fk, *args)
+        new = [xn, Fk, facs + refresh, refresh, ca.if_else(refresh * (1 - renew), ca.inf, size), conv, bad, its]
+        if nxt is not None:
+            new = nxt((1 - conv) * (1 - bad), *new, *ins[len(st) :])
+        go = ca.Function(f"chunk_newton_{i}", ins, new)
+        stop = ca.Function(f"chunk_newton_{i}_done", ins, st)
+        nxt = ca.Function.if_else(f"chunk_newton_{i}_if", go, stop)
+    assert nxt is not None
+    return nxt
+
+
 def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function, int]:
     """The (interpreted) chunk Function of ``system``: ``steps`` steps, ``max_iter`` Newton iterations at most."""
     n, nf = system.n, system.n_fixed
@@ -121,8 +174,6 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     dx = -solve(F, call(resF, x))
     it_in = [x, F, *pars]
     it_fun = ca.Function("chunk_iter", it_in, [x + dx, ca.mmax(ca.fabs(dx) * scale_inv)])
-    it_skip = ca.Function("chunk_iter_skip", it_in, [x, ca.MX(0.0)])
-    it_sw = ca.Function.if_else("chunk_iter_if", it_fun, it_skip)
     fac_fun = ca.Function("chunk_refactor", it_in, [factor(call(jacF, x))])
     fac_skip = ca.Function("chunk_refactor_skip", it_in, [F])
     fac_sw = ca.Function.if_else("chunk_refactor_if", fac_fun, fac_skip)
@@ -140,41 +191,9 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     jump = ca.mmax(ca.fabs(xk - safe) * scale_inv)
     need = ca.fmax(ca.fmax(full, renew), ca.fmax(1 - valid, h != hF))
     Fk = fac_sw(need, xk, F, *args)
-    facs, fresh, last = need, need, ca.MX(ca.inf)
-    conv, bad, its = ca.MX(0.0), ca.MX(0.0), ca.MX(0.0)
-    for i in range(max_iter):
-        active = (1 - conv) * (1 - bad)
-        xn, size = it_sw(active, xk, Fk, *args)
-        its += active
-        if i == 0:
-            # the first increment not below the extrapolated part of the predictor: restart from x + h v
-            # (refactored there where the Jacobian is the step's own), this iteration spent
-            back = (jump > 0) * (1 - (size < jump))
-            xk = ca.if_else(back, safe, xn)
-            redo = back * ca.fmax(full, renew)
-            Fk = fac_sw(redo, xk, Fk, *args)
-            facs += redo
-            fresh = ca.fmax(fresh * (1 - back), redo)
-            size = ca.if_else(back, ca.inf, size)  # no verdict on this iteration (and no contraction measured)
-            active = active * (1 - back)
-            xn = xk
-        finite = size < ca.inf
-        # converged: the increment below tol, or (with a Jacobian of this step; Hairer & Wanner IV.8) the
-        # error bound of a linearly contracting iteration, theta / (1 - theta) |dx|, theta = |dx| / |dx before|
-        theta = size / last
-        bound = ca.if_else(ca.logic_and(last < ca.inf, theta < 1), size * theta / ca.fmax(1 - theta, 1e-300), ca.inf)
-        now = active * finite * ca.fmax(size < tol, renew * (bound < tol))
-        bad += active * (1 - finite)
-        conv += now
-        going = active * (1 - now) * finite
-        # modified Newton (renew = 0) refreshes as the per-step loop does, never twice in a row; with a
-        # Jacobian per step (renew = 1) every slow iteration refreshes: Newton until it contracts fast
-        refresh = going * ca.fmax(full, (size > contraction * last) * ca.fmax(renew, 1 - fresh))
-        Fk = fac_sw(refresh, xn, Fk, *args)
-        facs += refresh
-        fresh = refresh
-        last = ca.if_else(refresh * (1 - renew), ca.inf, size)
-        xk = xn
+    ctx = [*args, tol, full, renew, contraction, safe, jump]
+    loop = _newton_loop(max_iter, n, nf, nF, system.n_params, it_fun, fac_sw)
+    xk, Fk, facs, _, _, conv, _, its = loop(1.0, xk, Fk, need, need, ca.inf, 0.0, 0.0, 0.0, *ctx)
     beta, gamma = cf[2], cf[3]
     a1, v1 = update(xk, xa, va, aa, h, beta, gamma)
     # R(x1) from the step's equation (its residual at x1 is below the Newton tolerance): no evaluation
