@@ -139,11 +139,13 @@ def test_compiled_chunks_are_the_default_and_match_the_interpreted_loop(tmp_path
 
 
 def test_large_systems_factorise_with_the_sparse_ldl_of_casadi(small, monkeypatch):
-    """Beyond ``SX_FACTOR_MAX`` unknowns the chunk keeps the Jacobian and factorises it in each solve."""
+    """Beyond ``SX_FACTOR_MAX`` unknowns, where the Jacobian is not block tridiagonal, the chunk keeps the
+    Jacobian and factorises it in each solve (the block factors: tests/test_dyn_scaling.py)."""
     from ancf_casadi.solvers.dynamics import chunk_graph
 
     model, system = small
     monkeypatch.setattr(chunk_graph, "SX_FACTOR_MAX", 0)
+    monkeypatch.setattr(chunk_graph, "find_blocks", lambda sp: None)
     fresh = System(model, GeneralizedAlpha(0.8))
     kw = dict(t_end=0.03, dt=1e-3)
     got = simulate(model, GeneralizedAlpha(0.8), time_loop="chunked", system=fresh, **kw)

@@ -2,10 +2,12 @@
 
 Each step solves its residual by Newton with the factorisation of the Jacobian as data: a sparse LDL^T of the
 (symmetric) step Jacobian, built symbolically on its sparsity (:func:`casadi.ldl` on SX, fill-reducing
-ordering), so that the factors can be kept across iterations and steps (modified Newton) and the solve is a
-pair of triangular sweeps.  The Newton loop is unrolled ``max_iter`` times; every iteration and every
-refactorisation is a short-circuit :meth:`casadi.Function.if_else`, so that a converged step skips the rest
-of its loop at run time.  The refactorisation rule is :class:`~.base.Newton`'s: full Newton refactors at
+ordering) for small systems, and for long chains of elements the block-tridiagonal LDL^T of :mod:`.band`
+(code independent of the size), so that the factors can be kept across iterations and steps (modified
+Newton) and the solve is a pair of sweeps.  The Newton loop is unrolled ``max_iter`` times as nested
+short-circuits (:meth:`casadi.Function.if_else`): a converged step jumps over the rest of its loop at run
+time.  Its start is the predictor x + h v + h^2 a / 2 + h^3 j / 6, restarted from x + h v where the first
+increment says the extrapolation misleads Newton (:func:`.base.safe_start`).  The refactorisation rule is :class:`~.base.Newton`'s: full Newton refactors at
 every iterate; modified Newton keeps the factors across iterations and steps while the increments contract
 by ``contraction`` per iteration and the step size stays the same.
 
