@@ -7,9 +7,10 @@ ordering) for small systems, and for long chains of elements the block-tridiagon
 Newton) and the solve is a pair of sweeps.  The Newton loop is unrolled ``max_iter`` times as nested
 short-circuits (:meth:`casadi.Function.if_else`): a converged step jumps over the rest of its loop at run
 time.  Its start is the predictor x + h v + h^2 a / 2 + h^3 j / 6, restarted from x + h v where the first
-increment says the extrapolation misleads Newton (:func:`.base.safe_start`).  The refactorisation rule is :class:`~.base.Newton`'s: full Newton refactors at
-every iterate; modified Newton keeps the factors across iterations and steps while the increments contract
-by ``contraction`` per iteration and the step size stays the same.
+increment says the extrapolation misleads Newton (:func:`.base.safe_start`).  The refactorisation rule is
+:class:`~.base.Newton`'s: full Newton refactors at every iterate; modified Newton keeps the factors across
+iterations and steps while the increments contract by ``contraction`` per iteration and the step size stays
+the same.
 
 The chunk returns every step's state, the factors at its end, and per step the iterations, the
 factorisations and a convergence flag: the caller (:mod:`.chunked`) accepts the converged steps and hands a
