@@ -107,16 +107,25 @@ class ChunkRunner:
             info = info.reshape(3, K, order="F")
             good = (info[2, :m] > 0.5) & np.all(np.isfinite(Z[:, :m]), axis=0)
             k = m if good.all() else int(np.argmin(good))
+            out.iterations += int(info[0, :k].sum())
+            if self.newton.modified:
+                out.jacobians += int(info[1, :k].sum())
+            # a State only for the steps stored and the last one (Python per step: a few tens of ns)
             t = st.t
             for j in range(k):
                 t += hs[j]
+                out.steps += 1
+                due = out.steps % store_every == 0 or t >= t_end - 1e-12 * t_end
+                if not (due or j == k - 1):
+                    continue
                 z = Z[:, j]
                 new = State(t, z[:n], z[n : 2 * n], z[2 * n : 3 * n], z[3 * n : 4 * n], hs[j])
-                out.iterations += int(info[0, j])
-                if self.newton.modified:
-                    out.jacobians += int(info[1, j])
-                if not self._accept(out, new, t_end, store, store_every):
+                if due and not store(new):
+                    self._end_at(out, Z, j, new)
+                    out.status, out.detail, out.stopped = Status.DIVERGED, f"non-finite energy at t = {t:g}", True
                     return out
+                if j == k - 1:
+                    self._end_at(out, Z, j, new)
             self.a_prev = self.a_prev.copy()
             if k == m:
                 out.state = _copy(out.state)
@@ -130,6 +139,13 @@ class ChunkRunner:
                     return out
             on_progress(out.state.t)
         return out
+
+    def _end_at(self, out: Outcome, Z: np.ndarray, j: int, new: State) -> None:
+        """The run's state is now ``new``, step ``j`` of the chunk's output ``Z`` (as :meth:`_accept` would
+        have left it after the steps up to ``j``)."""
+        n = self.system.n
+        self.a_prev = Z[2 * n : 3 * n, j - 1] if j > 0 else out.state.a
+        out.state = new
 
     def _accept(self, out: Outcome, new: State, t_end: float, store, store_every: int) -> bool:
         self.a_prev = out.state.a
