@@ -180,6 +180,9 @@ class NewtonFunctions:
         return self._jac()[0].reshape(self.n, self.n, order="F")
 
 
+SAFE_STEPS = 20  # solves after a restart that start at the fallback, then the extrapolation is tried again
+
+
 def safe_start(z0: np.ndarray, fallback: np.ndarray | None, scale) -> float:
     """The scaled distance max |z0 - fallback| / scale that the first Newton increment from ``z0`` must stay
     below for ``z0`` to be kept (0: no fallback, or none needed).
@@ -189,7 +192,8 @@ def safe_start(z0: np.ndarray, fallback: np.ndarray | None, scale) -> float:
     not resolve (omega h >> 1), and their extrapolated part h^2 a / 2 can throw Newton out of its basin
     (1000 cable elements of the pendulum at dt = 1e-3 diverge from the second step on).  A first increment
     at least as large as that extrapolated part says so; Newton then restarts from x + h v, which costs one
-    iteration where it happens and nothing elsewhere."""
+    iteration where it happens and nothing elsewhere.  After a restart the next :data:`SAFE_STEPS` solves
+    of the run start at the fallback (the stiff content stays a while; each restart costs an iteration)."""
     if fallback is None:
         return 0.0
     d = float(abs((z0 - fallback) / scale).max(initial=0.0))
@@ -208,6 +212,7 @@ class Newton:
         self._inv: np.ndarray | None = None
         self._key: tuple | None = None
         self.jacobians = 0
+        self._safe_left = 0  # solves left that start at the fallback after a restart (as the chunks do)
 
     def solve(
         self, fns: NewtonFunctions, z0: np.ndarray, scale, key: tuple, fallback: np.ndarray | None = None
@@ -219,7 +224,8 @@ class Newton:
         first increment from ``z0`` is not smaller than the distance from ``z0`` to ``fallback``, the
         extrapolation did more harm than good and the iteration starts again from ``fallback``
         (:func:`safe_start`)."""
-        z = np.array(z0, dtype=float)
+        z = np.array(z0 if fallback is None or self._safe_left <= 0 else fallback, dtype=float)
+        self._safe_left -= 1
         jump = safe_start(z, fallback, scale)
         if not self.modified:
             for it in range(1, self.max_iter + 1):
@@ -228,6 +234,7 @@ class Newton:
                 size = float(abs(dz / scale).max(initial=0.0))  # nan or inf for a non-finite dz (the method: 2x faster)
                 if jump and it == 1 and not size < jump:
                     z[...] = fallback
+                    self._safe_left = SAFE_STEPS
                     continue
                 if not math.isfinite(size):
                     return z, it, Status.NEWTON_FAILED
@@ -251,6 +258,7 @@ class Newton:
             size = float(abs(dz / scale).max(initial=0.0))
             if jump and it == 1 and not size < jump:
                 z[...] = fallback
+                self._safe_left = SAFE_STEPS
                 continue
             if not math.isfinite(size):
                 self._inv = None  # keep no Jacobian of a failed iteration

@@ -30,13 +30,14 @@ import numpy as np
 from ...compiled import INTERPRETED, CompileOptions, compile_function
 from .alpha import step_graph, update
 from .band import band_functions, find_blocks
-from .base import NumericFunction
+from .base import SAFE_STEPS, NumericFunction
 
 if TYPE_CHECKING:
     from .system import System
 
 SX_FACTOR_MAX = 600  # unknowns up to which the LDL^T factors are generated as straight-line code
 NZ = 5  # blocks of the state in a chunk: x, v, a, f and the acceleration before (and the step before)
+NZ_TAIL = 2  # scalars after them: the step before and the steps left to start at x + h v
 # the inputs of a chunk Function, in order
 CHUNK_INPUTS = ("z0", "F0", "valid", "hF", "t0", "hs", "coef", "up", "mat", "p", "tol", "full", "renew", "contraction")
 
@@ -105,10 +106,11 @@ def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun,
     """The Newton loop of a step, ``max_iter`` iterations unrolled: iteration i and the rest are one
     short-circuit, so that a converged step jumps over the rest of its loop at once (a skip per unused
     iteration copied x and the factors 25 times a step: a fifth of the time at 1000 elements).  Inputs: go on
-    (1/0), the loop state (x, F, factorisations, fresh, last |dx|, converged, failed, iterations), then the
-    step's data (as ``it_fun``'s), tol, full, renew, contraction, the restart point and its distance."""
+    (1/0), the loop state (x, F, factorisations, fresh, last |dx|, converged, failed, iterations,
+    restarted), then the step's data (as ``it_fun``'s), tol, full, renew, contraction, the restart point
+    and its distance."""
     S = ca.MX.sym
-    st = [S("x", n), S("F", nF), S("facs"), S("fresh"), S("last"), S("conv"), S("bad"), S("its")]
+    st = [S("x", n), S("F", nF), S("facs"), S("fresh"), S("last"), S("conv"), S("bad"), S("its"), S("back")]
     args = [S("xa", n), S("va", n), S("aa", n), S("fa", n), S("h"), S("cf", 4), S("up1", nf), S("mat", 3)]
     args += [S("tt"), S("p", n_params)]
     tol, full, renew, contraction = S("tol"), S("full"), S("renew"), S("contraction")
@@ -116,7 +118,7 @@ def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun,
     ins = [*st, *args, tol, full, renew, contraction, safe, jump]
     nxt: ca.Function | None = None
     for i in reversed(range(max_iter)):
-        xk, Fk, facs, fresh, last, conv, bad, its = st
+        xk, Fk, facs, fresh, last, conv, bad, its, back = st
         xn, size = it_fun(xk, Fk, *args)
         its = its + 1
         active = ca.MX(1.0)
@@ -144,7 +146,8 @@ def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun,
         # Jacobian per step (renew = 1) every slow iteration refreshes: Newton until it contracts fast
         refresh = going * ca.fmax(full, (size > contraction * last) * ca.fmax(renew, 1 - fresh))
         Fk = fac_sw(refresh, xn, Fk, *args)
-        new = [xn, Fk, facs + refresh, refresh, ca.if_else(refresh * (1 - renew), ca.inf, size), conv, bad, its]
+        last = ca.if_else(refresh * (1 - renew), ca.inf, size)
+        new = [xn, Fk, facs + refresh, refresh, last, conv, bad, its, back]
         if nxt is not None:
             new = nxt((1 - conv) * (1 - bad), *new, *ins[len(st) :])
         go = ca.Function(f"chunk_newton_{i}", ins, new)
@@ -182,21 +185,25 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     fac_sw = ca.Function.if_else("chunk_refactor_if", fac_fun, fac_skip)
 
     # one step: (z, F, valid, hF) at t0 -> the same at t0 + h, and (iterations, factorisations, converged)
-    z, valid, hF, t0 = S("z", NZ * n + 1), S("valid"), S("hF"), S("t0")
+    z, valid, hF, t0 = S("z", NZ * n + NZ_TAIL), S("valid"), S("hF"), S("t0")
     tol, full, renew, contraction = S("tol"), S("full"), S("renew"), S("contraction")
-    xa, va, aa, fa, ap, hp = ca.vertsplit(z, [0, n, 2 * n, 3 * n, 4 * n, 5 * n, 5 * n + 1])
+    xa, va, aa, fa, ap, hp, mode = ca.vertsplit(z, [0, n, 2 * n, 3 * n, 4 * n, 5 * n, 5 * n + 1, 5 * n + 2])
     tt = t0 + h
     args = [xa, va, aa, fa, h, cf, up1, mat, tt, p]
     # predictor: Taylor to the third order, the jerk from the last two accelerations (none at the start)
     jerk = ca.if_else(hp > 0, (aa - ap) / ca.fmax(hp, 1e-300), ca.MX.zeros(n))
     safe = xa + h * va  # the restart where the extrapolation misleads Newton (base.safe_start)
-    xk = safe + 0.5 * h**2 * aa + h**3 / 6 * jerk
-    jump = ca.mmax(ca.fabs(xk - safe) * scale_inv)
+    # after a restart the next SAFE_STEPS steps start at x + h v: the stiff content of the accelerations that
+    # misled Newton stays a while (on a fine mesh, for good), and each restart costs an iteration and a
+    # Jacobian; then the extrapolation is tried again (it saves iterations where it works)
+    extrapolate = mode < 0.5
+    xk = safe + extrapolate * (0.5 * h**2 * aa + h**3 / 6 * jerk)
+    jump = extrapolate * ca.mmax(ca.fabs(xk - safe) * scale_inv)
     need = ca.fmax(ca.fmax(full, renew), ca.fmax(1 - valid, h != hF))
     Fk = fac_sw(need, xk, F, *args)
     ctx = [*args, tol, full, renew, contraction, safe, jump]
     loop = _newton_loop(max_iter, n, nf, nF, system.n_params, it_fun, fac_sw)
-    xk, Fk, facs, _, _, conv, _, its = loop(1.0, xk, Fk, need, need, ca.inf, 0.0, 0.0, 0.0, *ctx)
+    xk, Fk, facs, _, _, conv, _, its, back = loop(1.0, xk, Fk, need, need, ca.inf, 0.0, 0.0, 0.0, 0.0, *ctx)
     beta, gamma = cf[2], cf[3]
     a1, v1 = update(xk, xa, va, aa, h, beta, gamma)
     # R(x1) from the step's equation (its residual at x1 is below the Newton tolerance): no evaluation
@@ -205,18 +212,19 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     if system.C is not None:
         inertia += ca.MX(system.C) @ ((1 - af) * v1 + af * va)
     f1 = -inertia / (1 - af)
+    mode_next = ca.if_else(back, SAFE_STEPS, ca.fmax(mode - 1, 0))
     step_in = [z, F, valid, hF, t0, h, cf, up1, mat, p, tol, full, renew, contraction]
     step = ca.Function(
         "chunk_step",
         step_in,
-        [ca.vertcat(xk, v1, a1, f1, aa, h), Fk, conv, h, tt, ca.vertcat(its, facs, conv)],
+        [ca.vertcat(xk, v1, a1, f1, aa, h, mode_next), Fk, conv, h, tt, ca.vertcat(its, facs, conv)],
     )
     # a step of size 0 (the unused end of the last chunk of a run) passes its input through, at no cost
     skip = ca.Function("chunk_step_skip", step_in, [z, F, valid, hF, t0, ca.MX.zeros(3)])
     step_sw = ca.Function.if_else("chunk_step_if", step, skip)
 
     # K steps chained
-    Z0, F0, V0, HF0, T0 = S("z0", NZ * n + 1), S("F0", nF), S("valid"), S("hF"), S("t0")
+    Z0, F0, V0, HF0, T0 = S("z0", NZ * n + NZ_TAIL), S("F0", nF), S("valid"), S("hF"), S("t0")
     hs = S("hs", 1, steps)
     consts = [
         S("coef", 4),

@@ -19,7 +19,7 @@ import numpy as np
 from ...compiled import COMPILED
 from ...solution import Status
 from .base import Newton, State
-from .chunk_graph import NZ, ChunkFunctions, unsupported
+from .chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
 from .substeps import split_step
 
 if TYPE_CHECKING:
@@ -71,6 +71,7 @@ class ChunkRunner:
         )  # fmt: skip
         self.valid = 0.0
         self.a_prev = np.zeros(system.n)  # the acceleration of the state before the current one
+        self.mode = 0.0  # steps left to start at x + h v after a restart (chunk_graph.SAFE_STEPS)
 
     def advance(
         self,
@@ -98,12 +99,12 @@ class ChunkRunner:
             hs[m:] = 0.0  # no step
             st = out.state
             assert st.f is not None  # the alpha family keeps R(x) in its state
-            args[0][:] = np.concatenate((st.x, st.v, st.a, st.f, self.a_prev, np.array([st.h])))
+            args[0][:] = np.concatenate((st.x, st.v, st.a, st.f, self.a_prev, np.array([st.h, self.mode])))
             args[2][...] = self.valid
             args[4][...] = st.t
             args[5][:] = hs
             Z, F, valid, hF, info = self.call()
-            Z = Z.reshape(NZ * n + 1, K, order="F")
+            Z = Z.reshape(NZ * n + NZ_TAIL, K, order="F")
             info = info.reshape(3, K, order="F")
             good = (info[2, :m] > 0.5) & np.all(np.isfinite(Z[:, :m]), axis=0)
             k = m if good.all() else int(np.argmin(good))
@@ -145,6 +146,7 @@ class ChunkRunner:
         have left it after the steps up to ``j``)."""
         n = self.system.n
         self.a_prev = Z[2 * n : 3 * n, j - 1] if j > 0 else out.state.a
+        self.mode = float(Z[-1, j])
         out.state = new
 
     def _accept(self, out: Outcome, new: State, t_end: float, store, store_every: int) -> bool:
