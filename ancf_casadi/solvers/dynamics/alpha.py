@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 
 from ...solution import Status
-from .base import Newton, NewtonFunctions, State, Step
+from .base import COMPILED_LINSOL, Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
     from .system import System
@@ -55,7 +55,10 @@ class AlphaStepper:
     def __init__(self, system: System, coefficients: tuple[float, float, float, float]):
         self.system = system
         self.coefficients = coefficients
-        self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile)
+        # conservative loads: a symmetric step Jacobian, factorised by casadi's sparse LDL^T where the step is
+        # compiled (QR otherwise: 1.7 against 0.57 ms a solve at 4002 unknowns, benchmarks/README.md)
+        linsol = "ldl" if system.model.conservative else COMPILED_LINSOL
+        self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile, linsol)
         self.function = self.functions.function
         # the inputs fixed for the system (coefficients, material, parameters) are set once, not every step
         self.functions.set_all(*[None] * 6, coefficients, *[None] * 3, system.mat, None, system.p_default)
