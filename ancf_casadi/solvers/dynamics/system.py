@@ -64,7 +64,7 @@ class System:
         else:
             self.C, self._C_np = None, None
         # M_ff a = b by casadi's sparse LDL^T (M_ff is banded: linear in the size; a dense Cholesky and two
-        # general dense solves were O(n^3), 2 x 1.3 s for the initial acceleration of 1000 cable elements)
+        # general dense solves were O(n^3): seconds for the initial acceleration of 1000 cable elements)
         b = ca.MX.sym("b", self.n)
         self._mass_solve = NumericFunction(ca.Function("mass_solve", [b], [ca.solve(ca.MX(self.M_ff), b, "ldl")]))
         self._static_support = None if model.moving_supports else model.prescribed_motion(0.0)
