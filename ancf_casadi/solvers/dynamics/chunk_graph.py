@@ -149,7 +149,7 @@ def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun,
         last = ca.if_else(refresh * (1 - renew), ca.inf, size)
         new = [xn, Fk, facs + refresh, refresh, last, conv, bad, its, back]
         if nxt is not None:
-            new = nxt((1 - conv) * (1 - bad), *new, *ins[len(st) :])
+            new = list(nxt.call([(1 - conv) * (1 - bad), *new, *ins[len(st) :]]))
         go = ca.Function(f"chunk_newton_{i}", ins, new)
         stop = ca.Function(f"chunk_newton_{i}_done", ins, st)
         nxt = ca.Function.if_else(f"chunk_newton_{i}_if", go, stop)
