@@ -6,7 +6,8 @@ The pendulum (paper Table 7), 1 s at dt = 1e-3, generalized-alpha, full Newton, 
 (``Model(compiled=...)``).  Each casadi call of the run is timed through a timer around the buffer trigger of
 the system's Functions (the step Function and the force Function; the instances only, nothing in the
 library changes); the rest of the wall time is the Python time loop.  The linear solve inside the step is
-timed apart: the same sparse QR (``ca.solve(J, r, "qr")`` on the step's Jacobian sparsity) compiled alone,
+timed apart: the step's own linear solve (``ca.solve(J, r, linsol)``: casadi's LDL^T for a conservative
+model, QR otherwise, on the step's Jacobian sparsity) compiled alone,
 called on the Jacobian of the step's first state.  Medians of ``--repeats`` runs.
 """
 
@@ -41,7 +42,7 @@ class Timed:
 
 
 def linear_solve_s(system: System, options: CompileOptions) -> float:
-    """Seconds per call of the step's sparse QR alone, compiled, on the step's Jacobian sparsity."""
+    """Seconds per call of the step's linear solve alone, compiled, on the step's Jacobian sparsity."""
     fns = system.stepper.functions
     jac = fns.jacobian_function
     args = [np.zeros(jac.nnz_in(i)) for i in range(jac.n_in())]
@@ -50,7 +51,8 @@ def linear_solve_s(system: System, options: CompileOptions) -> float:
     J = np.array(FastCall(jac)(*args)[0]).reshape(system.n, system.n, order="F")
     sp = ca.sparsify(ca.DM(J)).sparsity()  # the numerical nonzeros (a subset of the structural ones)
     Js, r = ca.MX.sym("J", sp), ca.MX.sym("r", system.n)
-    solve = compile_function(ca.Function("qr_solve", [Js, r], [ca.solve(Js, r, "qr")]), options)
+    linsol = "ldl" if system.model.conservative else "qr"  # as AlphaStepper chooses
+    solve = compile_function(ca.Function(f"{linsol}_solve", [Js, r], [ca.solve(Js, r, linsol)]), options)
     call = FastCall(solve.function)
     rows, cols = sp.get_triplet()  # in the order of the nonzeros
     nz = J[np.array(rows), np.array(cols)]
