@@ -112,8 +112,29 @@ def parts(n: int, options: CompileOptions) -> dict:
     rhs = calls[0](*args)[0].copy()
     runs = {"residual": lambda: calls[0](*args), "jacobian": lambda: calls[1](*args)}
     runs |= {"factor": lambda: calls[2](J), "solve": lambda: calls[3](F, rhs)}
-    out = {k: 1e6 * float(np.median([per_call(f, 0.1) for _ in range(5)])) for k, f in runs.items()}
-    return {"unknowns": system.n, "factor_size": n_factor, "us": out}
+    # the chunk's own calls in the same process, taking turns with the parts (the load changes by the minute)
+    fn = system.chunk(CHUNK_STEPS, 25).numeric
+    trigger, spent = fn._eval, [0.0]
+
+    def timed() -> None:
+        t0 = time.perf_counter()
+        trigger()
+        spent[0] += time.perf_counter() - t0
+
+    fn._eval = timed
+    samples: dict[str, list[float]] = {k: [] for k in [*runs, "chunk_per_step"]}
+    per_step = 0.0
+    for _ in range(5):
+        for k, f in runs.items():
+            samples[k].append(1e6 * per_call(f, 0.1))
+        spent[0] = 0.0
+        tr = simulate(model, system.integrator, t_end=0.1, dt=DT, store_every=10**9, system=system)
+        samples["chunk_per_step"].append(1e6 * spent[0] / tr.steps)
+        per_step = tr.newton_iterations / tr.steps
+    fn._eval = trigger
+    out = {k: float(np.median(v)) for k, v in samples.items()}
+    out["parts_per_step"] = out["jacobian"] + out["factor"] + per_step * (out["residual"] + out["solve"])
+    return {"unknowns": system.n, "factor_size": n_factor, "iterations_per_step": per_step, "us": out}
 
 
 def fit(ns, ts) -> float:
