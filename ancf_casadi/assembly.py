@@ -1,11 +1,11 @@
 """Assembly: one element kernel mapped over the mesh, scattered into global vectors and sparse matrices,
 plus the loads; the model's casadi Functions.
 
-The scatter operators are constant sparse 0/1 matrices computed once from the connectivity:
-``grad = A_g @ vec(G_e)`` and ``nonzeros(K) = A_h @ vec(H_e)``, where ``G_e`` and ``H_e`` are the
-element gradients and Hessians of the mapped kernel; with joints they carry the joints' coefficients
-(:meth:`Scatter.from_map`).  A structure maps the kernel over each member (its section, and its reference
-coordinates as data on a curved or turned reference, :mod:`ancf_casadi.kernel`).  No global symbolic
+The scatter (:mod:`ancf_casadi.scatter`) is computed once from the connectivity: ``grad`` and the nonzeros of
+``K`` are sums of gathers from ``vec(G_e)`` and ``vec(H_e)``, the element gradients and Hessians of the mapped
+kernel; with joints, constant matrices that carry the joints' coefficients (:meth:`Scatter.from_map`).  A
+structure maps the kernel over each member (its section, and its reference coordinates as data on a curved or
+turned reference, :mod:`ancf_casadi.kernel`).  No global symbolic
 differentiation of the elastic energy happens, so building stays cheap for long meshes.
 
 Every model Function takes ``(x, lam, mat, t, p)`` (the ``_up`` ones ``(x, up, lam, mat, t, p)``): the
@@ -30,6 +30,9 @@ from .fields import volume_factors
 from .kernel import Kernel
 from .preintegration import select_kernel
 from .quadrature import tensor_rule
+from .scatter import Scatter, index_dm, sparse_dm
+
+__all__ = ["ModelFunctions", "Scatter", "coordinate_maps", "mass_matrix", "model_functions", "sparse_dm"]
 from .shapes import expand, shape_values
 
 if TYPE_CHECKING:
@@ -55,103 +58,6 @@ class ModelFunctions:
     energy_up: ca.Function
     residual_up: ca.Function
     tangent_up: ca.Function
-
-
-@dataclass(frozen=True)
-class Scatter:
-    """Index maps from element blocks to the free coordinates."""
-
-    grad: ca.DM  # (n_free, n_el * n_e)
-    hess: ca.DM  # (nnz, n_el * n_e * n_e)
-    sparsity: ca.Sparsity
-
-    @classmethod
-    def build(cls, elem_dofs: np.ndarray, free_index: np.ndarray, n_free: int) -> Scatter:
-        n_el, n_e = elem_dofs.shape
-        loc = free_index[elem_dofs]  # (n_el, n_e), -1 where fixed
-        e_idx, a_idx = np.nonzero(loc >= 0)
-        grad = _ones_ccs(n_free, n_el * n_e, e_idx * n_e + a_idx, loc[e_idx, a_idx])
-        # Hessian entries (e, a, b) with both coordinates free
-        I = np.broadcast_to(loc[:, :, None], (n_el, n_e, n_e))
-        J = np.broadcast_to(loc[:, None, :], (n_el, n_e, n_e))
-        mask = (I >= 0) & (J >= 0)
-        e, a, b = np.nonzero(mask)
-        rows, cols = I[mask], J[mask]
-        # column-compressed order of the unique (row, col) pairs
-        key = cols.astype(np.int64) * n_free + rows
-        uniq, nz = np.unique(key, return_inverse=True)
-        u_cols, u_rows = uniq // n_free, uniq % n_free
-        colind = np.searchsorted(u_cols, np.arange(n_free + 1))
-        sparsity = _sparsity_ccs(n_free, colind, u_rows)
-        flat = e * n_e * n_e + b * n_e + a  # column-major vec of each element Hessian
-        order = np.argsort(flat, kind="stable")
-        hess = _ones_ccs(len(uniq), n_el * n_e * n_e, flat[order], nz.ravel()[order])
-        return cls(grad, hess, sparsity)
-
-    @classmethod
-    def from_map(cls, elem_dofs: np.ndarray, rows: list[dict[int, float]], n_free: int) -> Scatter:
-        """The scatter through a linear map with coefficients: global coordinate ``g`` moves by
-        ``sum_j rows[g][j] x_j``, so ``grad = T^T g_e`` and ``K = T^T H_e T`` (joints)."""
-        n_el, n_e = elem_dofs.shape
-        g_rows, g_cols, g_vals = [], [], []
-        h_i, h_j, h_flat, h_vals = [], [], [], []
-        for e in range(n_el):
-            slot, col, coef = [], [], []
-            for a, g in enumerate(elem_dofs[e]):
-                for j, c in rows[int(g)].items():
-                    slot.append(a)
-                    col.append(j)
-                    coef.append(c)
-            slot_a, col_a, coef_a = np.array(slot, dtype=np.int64), np.array(col, dtype=np.int64), np.array(coef)
-            g_rows.append(col_a)
-            g_cols.append(e * n_e + slot_a)
-            g_vals.append(coef_a)
-            # pairs (p, q): K[col_p, col_q] += coef_p coef_q H_e[slot_p, slot_q]
-            h_i.append(np.repeat(col_a, col_a.size))
-            h_j.append(np.tile(col_a, col_a.size))
-            h_flat.append(e * n_e * n_e + np.tile(slot_a, slot_a.size) * n_e + np.repeat(slot_a, slot_a.size))
-            h_vals.append(np.outer(coef_a, coef_a).ravel())
-        grad = sparse_dm(np.concatenate(g_rows), np.concatenate(g_cols), np.concatenate(g_vals), n_free, n_el * n_e)
-        rows_k, cols_k = np.concatenate(h_i), np.concatenate(h_j)
-        key = cols_k * n_free + rows_k
-        uniq, nz = np.unique(key, return_inverse=True)
-        u_cols, u_rows = uniq // n_free, uniq % n_free
-        colind = np.searchsorted(u_cols, np.arange(n_free + 1))
-        sparsity = ca.Sparsity(n_free, n_free, colind.tolist(), u_rows.tolist())
-        hess = sparse_dm(nz, np.concatenate(h_flat), np.concatenate(h_vals), len(uniq), n_el * n_e * n_e)
-        return cls(grad, hess, sparsity)
-
-
-# columns per block when a large sparse matrix is handed to casadi: its constructors take Python lists, and
-# lists of 10^7 Python ints cost gigabytes at 10^5 elements (numpy arrays are converted one item at a time)
-_CCS_BLOCK = 1 << 18
-
-
-def _sparsity_ccs(n_rows: int, colind: np.ndarray, rows: np.ndarray) -> ca.Sparsity:
-    """The square sparsity with column pointers ``colind`` and row indices ``rows``, built in column blocks."""
-    n_cols = colind.size - 1
-    blocks = []
-    for c0 in range(0, max(n_cols, 1), _CCS_BLOCK):
-        c1 = min(c0 + _CCS_BLOCK, n_cols)
-        ci = colind[c0 : c1 + 1]
-        blocks.append(ca.Sparsity(n_rows, c1 - c0, (ci - ci[0]).tolist(), rows[ci[0] : ci[-1]].tolist()))
-    return blocks[0] if len(blocks) == 1 else ca.horzcat(*blocks)
-
-
-def _ones_ccs(n_rows: int, n_cols: int, cols: np.ndarray, rows: np.ndarray) -> ca.DM:
-    """A 0/1 DM with ones at (``rows``, ``cols``), ``cols`` sorted, at most one entry per (row, col)."""
-    colind = np.searchsorted(cols, np.arange(n_cols + 1))
-    sp = _sparsity_ccs(n_rows, colind, np.asarray(rows, dtype=np.int64))
-    return ca.DM(sp, 1.0)
-
-
-def sparse_dm(rows, cols, vals, n_rows: int, n_cols: int) -> ca.DM:
-    """A sparse DM from triplets, summing duplicates (``DM.triplet`` keeps only one of them)."""
-    rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
-    key = cols * n_rows + rows
-    uniq, inv = np.unique(key, return_inverse=True)
-    summed = np.bincount(inv, weights=np.asarray(vals, dtype=float), minlength=uniq.size)
-    return ca.DM.triplet((uniq % n_rows).tolist(), (uniq // n_rows).tolist(), ca.DM(summed), n_rows, n_cols)
 
 
 def element_mass(dofs: DofMap, density: float) -> np.ndarray:
@@ -303,7 +209,7 @@ def model_functions(model: Model) -> ModelFunctions:
     def mapped(f: ca.Function, n: int) -> ca.Function:
         return f.map(n, "thread", model.threads) if model.threads > 1 else f.map(n)
 
-    ue_all = ca.reshape(u[dofs.element_dofs().ravel().tolist()], n_e, n_el)
+    ue_all = ca.reshape(u[index_dm(dofs.element_dofs().ravel())], n_e, n_el)
     strains, grads, hessians = [], [], []
     start = 0
     for view in dofs.views():  # one kernel per reference kind, mapped over each member's elements
@@ -331,8 +237,8 @@ def model_functions(model: Model) -> ModelFunctions:
     g_e = grads[0] if len(grads) == 1 else ca.horzcat(*grads)
     h_e = hessians[0] if len(hessians) == 1 else ca.horzcat(*hessians)
     sc = model.scatter
-    grad = sc.grad @ ca.vec(g_e)
-    hess = ca.MX(sc.sparsity, sc.hess @ ca.vec(h_e))
+    grad = sc.gradient(ca.vec(g_e))
+    hess = sc.tangent(ca.vec(h_e))
     # loads, each through the assembly context
     work, load_grad, load_jac = _loads(model, q, x, t, p, P)
     residual = grad - lam * load_grad

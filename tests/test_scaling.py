@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi import assembly
+from ancf_casadi import assembly, scatter
 from ancf_casadi.compiled import CompileOptions
 from ancf_casadi.diagnostics import MAX_FLOOR, SizeWarning, check_precision, roundoff_estimate
 from ancf_casadi.solvers.statics import PreparedNewton
@@ -101,7 +101,8 @@ def test_the_scatter_built_in_blocks_equals_the_one_block(monkeypatch, n):
     model = cantilever(n)
     args = (model.dofs.element_dofs(), model.free_index, model.n_free)
     one = assembly.Scatter.build(*args)
-    monkeypatch.setattr(assembly, "_CCS_BLOCK", 7)
+    monkeypatch.setattr(scatter, "_CCS_BLOCK", 7)
+    monkeypatch.setattr(scatter, "_ELEMENT_BLOCK", 2)
     blocks = assembly.Scatter.build(*args)
     assert blocks.sparsity == one.sparsity
     for a, b in ((blocks.grad, one.grad), (blocks.hess, one.hess)):

@@ -1,0 +1,235 @@
+"""Scatter: index maps from the stacked element blocks of the mapped kernel to the free coordinates.
+
+The mapped kernel returns the element gradients ``G_e`` (n_e x n_el) and Hessians ``H_e`` (n_e x n_e n_el); the
+model's residual takes ``grad = sum_e P_e^T g_e`` and its tangent ``K = sum_e P_e^T H_e P_e``.  On a model without
+joints every entry of ``vec(H_e)`` either lands on exactly one nonzero of ``K`` or is dropped (a supported
+coordinate), so the assembly is a sum of gathers (:class:`Gather`): the nonzeros of ``K`` are
+``v[i_1] + v[i_2] + ...`` with ``v = vec(H_e)``, where layer ``r`` lists, for each nonzero that receives at least
+``r`` contributions, the ``r``-th in ascending order of ``v`` (a chain of elements: one layer over all nonzeros,
+a second over the blocks of the shared nodes).  The graph stores one integer per element-block entry and
+evaluates no constant: a constant 0/1 matrix (``nonzeros(K) = A_h vec(H_e)``, the form kept for joints, whose
+coefficients are not 0/1) is copied into the work vector at every call and costs 24 bytes per entry of
+``vec(H_e)`` as data and as work, the largest part of the memory at 10^4 elements and beyond.  Summed in the
+matrix product's order, both give the same bits.
+
+The index arrays are built in element blocks in numpy (int32 where they fit) and handed to casadi in blocks:
+its constructors take Python lists, and lists of 10^7 Python ints cost gigabytes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+# entries per block when a large index array is handed to casadi (lists of Python ints in between)
+_CCS_BLOCK = 1 << 18
+# elements per block when the index maps are computed (bounds numpy's temporaries)
+_ELEMENT_BLOCK = 1 << 13
+
+
+def _index_dtype(bound: int) -> type:
+    return np.int32 if bound < np.iinfo(np.int32).max else np.int64
+
+
+def _sparsity_ccs(n_rows: int, colind: np.ndarray, rows: np.ndarray) -> ca.Sparsity:
+    """The sparsity with column pointers ``colind`` and row indices ``rows``, built in column blocks."""
+    n_cols = colind.size - 1
+    blocks = []
+    step = max(1, _CCS_BLOCK)
+    for c0 in range(0, max(n_cols, 1), step):
+        c1 = min(c0 + step, n_cols)
+        ci = colind[c0 : c1 + 1]
+        blocks.append(ca.Sparsity(n_rows, c1 - c0, (ci - ci[0]).tolist(), rows[ci[0] : ci[-1]].tolist()))
+    return blocks[0] if len(blocks) == 1 else ca.horzcat(*blocks)
+
+
+def _ones_ccs(n_rows: int, n_cols: int, cols: np.ndarray, rows: np.ndarray) -> ca.DM:
+    """A 0/1 DM with ones at (``rows``, ``cols``), ``cols`` sorted, at most one entry per (row, col)."""
+    colind = np.searchsorted(cols, np.arange(n_cols + 1))
+    sp = _sparsity_ccs(n_rows, colind, np.asarray(rows, dtype=np.int64))
+    return ca.DM(sp, 1.0)
+
+
+def index_dm(index: np.ndarray) -> ca.DM:
+    """The integers ``index`` as a column DM (casadi's index argument), handed over in blocks."""
+    index = np.asarray(index).ravel()
+    if index.size <= _CCS_BLOCK:
+        return ca.DM(index.tolist())
+    return ca.vertcat(*[ca.DM(index[i : i + _CCS_BLOCK].tolist()) for i in range(0, index.size, _CCS_BLOCK)])
+
+
+def sparse_dm(rows, cols, vals, n_rows: int, n_cols: int) -> ca.DM:
+    """A sparse DM from triplets, summing duplicates (``DM.triplet`` keeps only one of them)."""
+    rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+    key = cols * n_rows + rows
+    uniq, inv = np.unique(key, return_inverse=True)
+    summed = np.bincount(inv, weights=np.asarray(vals, dtype=float), minlength=uniq.size)
+    return ca.DM.triplet((uniq % n_rows).tolist(), (uniq // n_rows).tolist(), ca.DM(summed), n_rows, n_cols)
+
+
+@dataclass(frozen=True, eq=False)
+class Gather:
+    """``target nonzeros = sum_r v[index_r]`` on the positions ``where_r`` of the target's nonzeros (``None``:
+    all of them): the assembly of a source vector ``v`` (the stacked element blocks) into a sparse target."""
+
+    shape: tuple[int, int]
+    rows: np.ndarray  # the target's nonzeros: row and column of each, column-major order
+    cols: np.ndarray
+    layers: tuple[tuple[np.ndarray | None, np.ndarray], ...]  # (where_r, index_r)
+    n_source: int
+    _sparsity: list = field(default_factory=list, repr=False, compare=False)  # built once, on first use
+
+    @property
+    def sparsity(self) -> ca.Sparsity:
+        if not self._sparsity:
+            self._sparsity.append(self._pattern(None))
+        return self._sparsity[0]
+
+    def _pattern(self, where: np.ndarray | None) -> ca.Sparsity:
+        rows, cols = (self.rows, self.cols) if where is None else (self.rows[where], self.cols[where])
+        colind = np.searchsorted(cols, np.arange(self.shape[1] + 1))
+        return _sparsity_ccs(self.shape[0], colind, rows)
+
+    def __call__(self, v: ca.MX) -> ca.MX:
+        """The target (sparsity :attr:`sparsity`) from ``v``, a column of ``n_source`` entries."""
+        out = None
+        for where, index in self.layers:
+            sp = self.sparsity if where is None else self._pattern(where)
+            term = ca.MX(sp, v.nz[index_dm(index)])
+            out = term if out is None else out + term
+        if out is None:
+            return ca.MX(self.sparsity, 0)
+        return out if out.sparsity() == self.sparsity else ca.project(out, self.sparsity)
+
+    def matrix(self) -> ca.DM:
+        """The same map as a 0/1 matrix ``A`` with ``target nonzeros = A v`` (for checks on small meshes)."""
+        nnz = self.rows.size
+        r = [np.arange(nnz) if where is None else where for where, _ in self.layers]
+        c = [index for _, index in self.layers]
+        if not r:
+            return ca.DM(nnz, self.n_source)
+        rows, cols = np.concatenate(r), np.concatenate(c)
+        return sparse_dm(rows, cols, np.ones(rows.size), nnz, self.n_source)
+
+    @classmethod
+    def from_pairs(
+        cls, shape: tuple[int, int], keys: np.ndarray, pairs: Iterator[tuple[np.ndarray, np.ndarray]], n_source: int
+    ) -> Gather:
+        """The gather onto the nonzeros ``keys`` (sorted ``col * shape[0] + row``) of the contributions ``pairs``:
+        blocks ``(position in keys, source index)``, the source indices ascending from block to block."""
+        m = keys.size
+        dtype = _index_dtype(max(n_source, m))
+        count = np.zeros(m, dtype=np.int32)
+        layers: list[np.ndarray] = []
+        for pos, src in pairs:
+            if pos.size == 0:
+                continue
+            order = np.lexsort((src, pos))  # by position, then source: ascending contributions per nonzero
+            pos, src = pos[order], src[order]
+            first = np.ones(pos.size, dtype=bool)
+            first[1:] = pos[1:] != pos[:-1]
+            starts = np.flatnonzero(first)
+            run = np.repeat(starts, np.diff(np.append(starts, pos.size)))
+            layer = count[pos] + (np.arange(pos.size) - run)
+            for r in range(int(layer.max()) + 1):
+                while len(layers) <= r:
+                    layers.append(np.full(m, -1, dtype=dtype))
+                sel = layer == r
+                layers[r][pos[sel]] = src[sel]
+            count[pos[starts]] += np.diff(np.append(starts, pos.size)).astype(np.int32)
+        out: list[tuple[np.ndarray | None, np.ndarray]] = []
+        for lay in layers:
+            where = np.flatnonzero(lay >= 0)
+            out.append((None, lay) if where.size == m else (where.astype(dtype), lay[where]))
+        dt = _index_dtype(max(shape))
+        return cls(shape, (keys % shape[0]).astype(dt), (keys // shape[0]).astype(dt), tuple(out), n_source)
+
+
+def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Blocks of elements: (key ``col * n_free + row``, index into vec(H_e)) of their entries of free pairs."""
+    n_el, n_e = loc.shape
+    a = np.tile(np.arange(n_e), n_e)  # column-major vec of one element Hessian: entry k is (a, b)
+    b = np.repeat(np.arange(n_e), n_e)
+    for e0 in range(0, n_el, _ELEMENT_BLOCK):
+        blk = loc[e0 : e0 + _ELEMENT_BLOCK]
+        rows, cols = blk[:, a], blk[:, b]  # (n_blk, n_e^2)
+        ok = (rows >= 0) & (cols >= 0)
+        e, k = np.nonzero(ok)
+        yield cols[e, k].astype(np.int64) * n_free + rows[e, k], (e0 + e) * n_e * n_e + k
+
+
+@dataclass(frozen=True, eq=False)
+class Scatter:
+    """Index maps from element blocks to the free coordinates: :meth:`gradient` and :meth:`tangent` assemble
+    ``vec(G_e)`` and ``vec(H_e)`` (gathers, or matrices with joints' coefficients)."""
+
+    sparsity: ca.Sparsity  # of the tangent
+    grad_map: Gather | ca.DM  # (n_free, n_el * n_e) as a matrix
+    hess_map: Gather | ca.DM  # (nnz, n_el * n_e * n_e) as a matrix
+
+    def gradient(self, g: ca.MX) -> ca.MX:
+        return self.grad_map(g) if isinstance(self.grad_map, Gather) else self.grad_map @ g
+
+    def tangent(self, h: ca.MX) -> ca.MX:
+        m = self.hess_map
+        return m(h) if isinstance(m, Gather) else ca.MX(self.sparsity, m @ h)
+
+    @property
+    def grad(self) -> ca.DM:
+        """The gradient's map as a 0/1 (or coefficient) matrix."""
+        return self.grad_map.matrix() if isinstance(self.grad_map, Gather) else self.grad_map
+
+    @property
+    def hess(self) -> ca.DM:
+        """The tangent's map as a matrix onto its nonzeros."""
+        return self.hess_map.matrix() if isinstance(self.hess_map, Gather) else self.hess_map
+
+    @classmethod
+    def build(cls, elem_dofs: np.ndarray, free_index: np.ndarray, n_free: int) -> Scatter:
+        n_el, n_e = elem_dofs.shape
+        loc = free_index[elem_dofs]  # (n_el, n_e), -1 where fixed
+        e_idx, a_idx = np.nonzero(loc >= 0)
+        g_pos, g_src = loc[e_idx, a_idx], e_idx * n_e + a_idx
+        grad = Gather.from_pairs((n_free, 1), np.arange(n_free), iter([(g_pos, g_src)]), n_el * n_e)
+        # the tangent's pattern: the union of the blocks' keys, then each entry's position in it
+        keys = np.unique(np.concatenate([np.unique(k) for k, _ in _hessian_blocks(loc, n_free)] or [np.zeros(0)]))
+        keys = keys.astype(np.int64)
+        pairs = ((np.searchsorted(keys, k), s) for k, s in _hessian_blocks(loc, n_free))
+        hess = Gather.from_pairs((n_free, n_free), keys, pairs, n_el * n_e * n_e)
+        return cls(hess.sparsity, grad, hess)
+
+    @classmethod
+    def from_map(cls, elem_dofs: np.ndarray, rows: list[dict[int, float]], n_free: int) -> Scatter:
+        """The scatter through a linear map with coefficients: global coordinate ``g`` moves by
+        ``sum_j rows[g][j] x_j``, so ``grad = T^T g_e`` and ``K = T^T H_e T`` (joints)."""
+        n_el, n_e = elem_dofs.shape
+        g_rows, g_cols, g_vals = [], [], []
+        h_i, h_j, h_flat, h_vals = [], [], [], []
+        for e in range(n_el):
+            slot, col, coef = [], [], []
+            for a, g in enumerate(elem_dofs[e]):
+                for j, c in rows[int(g)].items():
+                    slot.append(a)
+                    col.append(j)
+                    coef.append(c)
+            slot_a, col_a, coef_a = np.array(slot, dtype=np.int64), np.array(col, dtype=np.int64), np.array(coef)
+            g_rows.append(col_a)
+            g_cols.append(e * n_e + slot_a)
+            g_vals.append(coef_a)
+            # pairs (p, q): K[col_p, col_q] += coef_p coef_q H_e[slot_p, slot_q]
+            h_i.append(np.repeat(col_a, col_a.size))
+            h_j.append(np.tile(col_a, col_a.size))
+            h_flat.append(e * n_e * n_e + np.tile(slot_a, slot_a.size) * n_e + np.repeat(slot_a, slot_a.size))
+            h_vals.append(np.outer(coef_a, coef_a).ravel())
+        grad = sparse_dm(np.concatenate(g_rows), np.concatenate(g_cols), np.concatenate(g_vals), n_free, n_el * n_e)
+        rows_k, cols_k = np.concatenate(h_i), np.concatenate(h_j)
+        key = cols_k * n_free + rows_k
+        uniq, nz = np.unique(key, return_inverse=True)
+        u_cols, u_rows = uniq // n_free, uniq % n_free
+        colind = np.searchsorted(u_cols, np.arange(n_free + 1))
+        sparsity = ca.Sparsity(n_free, n_free, colind.tolist(), u_rows.tolist())
+        hess = sparse_dm(nz, np.concatenate(h_flat), np.concatenate(h_vals), len(uniq), n_el * n_e * n_e)
+        return cls(sparsity, grad, hess)
