@@ -129,6 +129,9 @@ def _compiled_kernel_once(kernel: Kernel, options: CompileOptions, *setting: obj
     return compile_kernel(kernel, options)
 
 
+# elements per map of the gradient and Hessian kernels
+MAP_CHUNK = 4096
+
 # a loads graph of more MX nodes than this (a moment's unwrapped angle over many elements) is differentiated as SX
 SX_LOAD_NODES = 100
 
@@ -210,7 +213,9 @@ def model_functions(model: Model) -> ModelFunctions:
         return f.map(n, "thread", model.threads) if model.threads > 1 else f.map(n)
 
     ue_all = ca.reshape(u[index_dm(dofs.element_dofs().ravel())], n_e, n_el)
-    strains, grads, hessians = [], [], []
+    strains: list[ca.MX] = []
+    grads: list[ca.MX] = []  # element gradients and Hessians, in blocks of at most MAP_CHUNK elements
+    hessians: list[ca.MX] = []
     start = 0
     for view in dofs.views():  # one kernel per reference kind, mapped over each member's elements
         mb = view.beam
@@ -229,16 +234,25 @@ def model_functions(model: Model) -> ModelFunctions:
         # a curved reference: each element's reference coordinates, numeric data mapped with the displacements
         data = [ca.DM(model.q_ref[view.element_dofs()].T)] if curved else []
         strains.append(ca.sum2(mapped(kernel.energy, n)(ue, geom, mat, *data)))
-        # compiled: differentiable (continuation, rootfinders, optimal control differentiate the residual)
-        grad_map = mapped(kernel.gradient, n) if compiled is None else compiled.mapped_gradient(n, model.threads)
-        grads.append(grad_map(ue, geom, mat, *data)[1])
-        hessians.append(mapped(kernel.hessian, n)(ue, geom, mat, *data))
+        # gradient and Hessian mapped in chunks: a map over n elements carries dense patterns of its n blocks
+        # (and, compiled, its Jacobian's), 8 bytes per entry each; the chunks share theirs
+        grad_maps: dict[int, ca.Function] = {}
+        hess_maps: dict[int, ca.Function] = {}
+        for c0 in range(0, n, MAP_CHUNK):
+            c = min(MAP_CHUNK, n - c0)
+            if c not in grad_maps:
+                # compiled: differentiable (continuation, rootfinders, optimal control differentiate the residual)
+                grad_maps[c] = (
+                    mapped(kernel.gradient, c) if compiled is None else compiled.mapped_gradient(c, model.threads)
+                )
+                hess_maps[c] = mapped(kernel.hessian, c)
+            args = [ue if c == n else ue[:, c0 : c0 + c], geom, mat, *[d[:, c0 : c0 + c] for d in data]]
+            grads.append(grad_maps[c](*args)[1])
+            hessians.append(hess_maps[c](*args))
     strain = strains[0] if len(strains) == 1 else sum(strains[1:], strains[0])
-    g_e = grads[0] if len(grads) == 1 else ca.horzcat(*grads)
-    h_e = hessians[0] if len(hessians) == 1 else ca.horzcat(*hessians)
     sc = model.scatter
-    grad = sc.gradient(ca.vec(g_e))
-    hess = sc.tangent(ca.vec(h_e))
+    grad = sc.gradient(grads)
+    hess = sc.tangent(hessians)
     # loads, each through the assembly context
     work, load_grad, load_jac = _loads(model, q, x, t, p, P)
     residual = grad - lam * load_grad

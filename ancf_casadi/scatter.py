@@ -28,6 +28,16 @@ import numpy as np
 _CCS_BLOCK = 1 << 18
 # elements per block when the index maps are computed (bounds numpy's temporaries)
 _ELEMENT_BLOCK = 1 << 13
+# at most this many gathers per source block and layer (else the sources are concatenated first)
+_MAX_RUNS = 64
+
+
+def _sorted_unique(a: np.ndarray) -> np.ndarray:
+    """The distinct values of ``a``, ascending (a sort: numpy's hashed ``unique`` is several times slower here)."""
+    a = np.sort(a)
+    keep = np.ones(a.size, dtype=bool)
+    keep[1:] = a[1:] != a[:-1]
+    return a[keep]
 
 
 def _index_dtype(bound: int) -> type:
@@ -93,12 +103,16 @@ class Gather:
         colind = np.searchsorted(cols, np.arange(self.shape[1] + 1))
         return _sparsity_ccs(self.shape[0], colind, rows)
 
-    def __call__(self, v: ca.MX) -> ca.MX:
-        """The target (sparsity :attr:`sparsity`) from ``v``, a column of ``n_source`` entries."""
+    def __call__(self, sources: list[ca.MX]) -> ca.MX:
+        """The target (sparsity :attr:`sparsity`) from the source, given as consecutive blocks ``sources``
+        (the mapped kernel's outputs, chunk after chunk: their nonzeros in order are the source vector)."""
+        offsets = np.cumsum([0] + [s.nnz() for s in sources])
+        if offsets[-1] != self.n_source:
+            raise ValueError(f"sources: expected {self.n_source} entries in all, got {offsets[-1]}")
         out = None
         for where, index in self.layers:
             sp = self.sparsity if where is None else self._pattern(where)
-            term = ca.MX(sp, v.nz[index_dm(index)])
+            term = ca.MX(sp, _gather(sources, offsets, index))
             out = term if out is None else out + term
         if out is None:
             return ca.MX(self.sparsity, 0)
@@ -148,6 +162,21 @@ class Gather:
         return cls(shape, (keys % shape[0]).astype(dt), (keys // shape[0]).astype(dt), tuple(out), n_source)
 
 
+def _gather(sources: list[ca.MX], offsets: np.ndarray, index: np.ndarray) -> ca.MX:
+    """The entries ``index`` of the concatenated ``sources``: one gather per run of entries from one source
+    (a chunk's entries come in a few long runs on a mesh numbered along its members)."""
+    which = np.searchsorted(offsets, index, side="right") - 1
+    bounds = np.concatenate([[0], np.flatnonzero(np.diff(which)) + 1, [index.size]])
+    if bounds.size - 1 > _MAX_RUNS * len(sources):  # a numbering without long runs: one source, one gather
+        whole = sources[0] if len(sources) == 1 else ca.vertcat(*[ca.vec(s) for s in sources])
+        return whole.nz[index_dm(index)]
+    pieces = [
+        sources[which[a]].nz[index_dm(index[a:b] - offsets[which[a]])]
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True)
+    ]
+    return pieces[0] if len(pieces) == 1 else ca.vertcat(*pieces)
+
+
 def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
     """Blocks of elements: (key ``col * n_free + row``, index into vec(H_e)) of their entries of free pairs."""
     n_el, n_e = loc.shape
@@ -161,6 +190,10 @@ def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, 
         yield cols[e, k].astype(np.int64) * n_free + rows[e, k], (e0 + e) * n_e * n_e + k
 
 
+def _whole(sources: list[ca.MX]) -> ca.MX:
+    return ca.vec(sources[0]) if len(sources) == 1 else ca.vertcat(*[ca.vec(s) for s in sources])
+
+
 @dataclass(frozen=True, eq=False)
 class Scatter:
     """Index maps from element blocks to the free coordinates: :meth:`gradient` and :meth:`tangent` assemble
@@ -170,12 +203,14 @@ class Scatter:
     grad_map: Gather | ca.DM  # (n_free, n_el * n_e) as a matrix
     hess_map: Gather | ca.DM  # (nnz, n_el * n_e * n_e) as a matrix
 
-    def gradient(self, g: ca.MX) -> ca.MX:
-        return self.grad_map(g) if isinstance(self.grad_map, Gather) else self.grad_map @ g
+    def gradient(self, g: list[ca.MX]) -> ca.MX:
+        """The assembled gradient (n_free x 1) from the element gradients, in blocks of elements ``g``."""
+        return self.grad_map(g) if isinstance(self.grad_map, Gather) else self.grad_map @ _whole(g)
 
-    def tangent(self, h: ca.MX) -> ca.MX:
+    def tangent(self, h: list[ca.MX]) -> ca.MX:
+        """The assembled tangent (:attr:`sparsity`) from the element Hessians, in blocks of elements ``h``."""
         m = self.hess_map
-        return m(h) if isinstance(m, Gather) else ca.MX(self.sparsity, m @ h)
+        return m(h) if isinstance(m, Gather) else ca.MX(self.sparsity, m @ _whole(h))
 
     @property
     def grad(self) -> ca.DM:
@@ -195,8 +230,9 @@ class Scatter:
         g_pos, g_src = loc[e_idx, a_idx], e_idx * n_e + a_idx
         grad = Gather.from_pairs((n_free, 1), np.arange(n_free), iter([(g_pos, g_src)]), n_el * n_e)
         # the tangent's pattern: the union of the blocks' keys, then each entry's position in it
-        keys = np.unique(np.concatenate([np.unique(k) for k, _ in _hessian_blocks(loc, n_free)] or [np.zeros(0)]))
-        keys = keys.astype(np.int64)
+        blocks = [_sorted_unique(k) for k, _ in _hessian_blocks(loc, n_free)]
+        keys = _sorted_unique(np.concatenate(blocks)) if blocks else np.zeros(0, dtype=np.int64)
+        del blocks
         pairs = ((np.searchsorted(keys, k), s) for k, s in _hessian_blocks(loc, n_free))
         hess = Gather.from_pairs((n_free, n_free), keys, pairs, n_el * n_e * n_e)
         return cls(hess.sparsity, grad, hess)
