@@ -26,10 +26,10 @@ import numpy as np
 
 # entries per block when a large index array is handed to casadi (lists of Python ints in between)
 _CCS_BLOCK = 1 << 18
+# entries per gather in the assembly
+_PIECE = 1 << 16
 # elements per block when the index maps are computed (bounds numpy's temporaries)
 _ELEMENT_BLOCK = 1 << 13
-# at most this many gathers per source block and layer (else the sources are concatenated first)
-_MAX_RUNS = 64
 
 
 def _sorted_unique(a: np.ndarray) -> np.ndarray:
@@ -105,18 +105,31 @@ class Gather:
 
     def __call__(self, sources: list[ca.MX]) -> ca.MX:
         """The target (sparsity :attr:`sparsity`) from the source, given as consecutive blocks ``sources``
-        (the mapped kernel's outputs, chunk after chunk: their nonzeros in order are the source vector)."""
+        (the mapped kernel's outputs, chunk after chunk: their nonzeros in order are the source vector).
+
+        Accumulated block by block into one vector of the target's nonzeros: a block's first contributions are
+        assigned, its further ones added, in place; so a block's outputs are dead once its gathers have run, and
+        the work vector holds the target and one block, not the whole source."""
         offsets = np.cumsum([0] + [s.nnz() for s in sources])
         if offsets[-1] != self.n_source:
             raise ValueError(f"sources: expected {self.n_source} entries in all, got {offsets[-1]}")
-        out = None
-        for where, index in self.layers:
-            sp = self.sparsity if where is None else self._pattern(where)
-            term = ca.MX(sp, _gather(sources, offsets, index))
-            out = term if out is None else out + term
-        if out is None:
-            return ca.MX(self.sparsity, 0)
-        return out if out.sparsity() == self.sparsity else ca.project(out, self.sparsity)
+        nnz = self.rows.size
+        out = ca.MX.zeros(nnz, 1)
+        parts = []
+        for r, (where, index) in enumerate(self.layers):
+            block = np.searchsorted(offsets, index, side="right") - 1
+            order = np.argsort(block, kind="stable")
+            pos = order if where is None else where[order]
+            bounds = np.searchsorted(block[order], np.arange(len(sources) + 1))
+            parts.append((r, pos, index[order] - offsets[block[order]], bounds))
+        for j, src in enumerate(sources):
+            for r, pos, local, bounds in parts:
+                # pieces of one size: casadi reuses a dead work slot only for a value of the same size
+                for a in range(bounds[j], bounds[j + 1], _PIECE):
+                    b = min(a + _PIECE, bounds[j + 1])
+                    p, v = index_dm(pos[a:b]), src.nz[index_dm(local[a:b])]
+                    out.nz[p] = v if r == 0 else out.nz[p] + v
+        return ca.MX(self.sparsity, out)
 
     def matrix(self) -> ca.DM:
         """The same map as a 0/1 matrix ``A`` with ``target nonzeros = A v`` (for checks on small meshes)."""
@@ -160,21 +173,6 @@ class Gather:
             out.append((None, lay) if where.size == m else (where.astype(dtype), lay[where]))
         dt = _index_dtype(max(shape))
         return cls(shape, (keys % shape[0]).astype(dt), (keys // shape[0]).astype(dt), tuple(out), n_source)
-
-
-def _gather(sources: list[ca.MX], offsets: np.ndarray, index: np.ndarray) -> ca.MX:
-    """The entries ``index`` of the concatenated ``sources``: one gather per run of entries from one source
-    (a chunk's entries come in a few long runs on a mesh numbered along its members)."""
-    which = np.searchsorted(offsets, index, side="right") - 1
-    bounds = np.concatenate([[0], np.flatnonzero(np.diff(which)) + 1, [index.size]])
-    if bounds.size - 1 > _MAX_RUNS * len(sources):  # a numbering without long runs: one source, one gather
-        whole = sources[0] if len(sources) == 1 else ca.vertcat(*[ca.vec(s) for s in sources])
-        return whole.nz[index_dm(index)]
-    pieces = [
-        sources[which[a]].nz[index_dm(index[a:b] - offsets[which[a]])]
-        for a, b in zip(bounds[:-1], bounds[1:], strict=True)
-    ]
-    return pieces[0] if len(pieces) == 1 else ca.vertcat(*pieces)
 
 
 def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
