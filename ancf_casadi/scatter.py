@@ -26,8 +26,8 @@ import numpy as np
 
 # entries per block when a large index array is handed to casadi (lists of Python ints in between)
 _CCS_BLOCK = 1 << 18
-# entries per gather in the assembly
-_PIECE = 1 << 16
+# entries per gather in the assembly; runs of consecutive target positions are cut out if this long on average
+_PIECE, _MIN_RUN = 1 << 16, 1 << 10
 # elements per block when the index maps are computed (bounds numpy's temporaries)
 _ELEMENT_BLOCK = 1 << 13
 
@@ -124,9 +124,7 @@ class Gather:
             parts.append((r, pos, index[order] - offsets[block[order]], bounds))
         for j, src in enumerate(sources):
             for r, pos, local, bounds in parts:
-                # pieces of one size: casadi reuses a dead work slot only for a value of the same size
-                for a in range(bounds[j], bounds[j + 1], _PIECE):
-                    b = min(a + _PIECE, bounds[j + 1])
+                for a, b in _pieces(pos, bounds[j], bounds[j + 1]):
                     p, v = index_dm(pos[a:b]), src.nz[index_dm(local[a:b])]
                     out.nz[p] = v if r == 0 else out.nz[p] + v
         return ca.MX(self.sparsity, out)
@@ -173,6 +171,15 @@ class Gather:
             out.append((None, lay) if where.size == m else (where.astype(dtype), lay[where]))
         dt = _index_dtype(max(shape))
         return cls(shape, (keys % shape[0]).astype(dt), (keys // shape[0]).astype(dt), tuple(out), n_source)
+
+
+def _pieces(pos: np.ndarray, start: int, stop: int) -> list[tuple[int, int]]:
+    """``[start, stop)`` cut into pieces of at most ``_PIECE`` entries, of one size where possible (casadi reuses a
+    dead work slot only for a value of the same size), and at the ends of runs of consecutive positions if these
+    are long: a run's positions are a slice, which casadi stores as three integers instead of one per entry."""
+    breaks = start + 1 + np.flatnonzero(np.diff(pos[start:stop]) != 1)
+    runs = np.concatenate([[start], breaks, [stop]]) if breaks.size * _MIN_RUN <= stop - start else [start, stop]
+    return [(a, min(a + _PIECE, b)) for a, b in zip(runs[:-1], runs[1:], strict=True) for a in range(a, b, _PIECE)]
 
 
 def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
