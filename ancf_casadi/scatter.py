@@ -19,7 +19,7 @@ its constructors take Python lists, and lists of 10^7 Python ints cost gigabytes
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -45,14 +45,17 @@ def _index_dtype(bound: int) -> type:
 
 
 def _sparsity_ccs(n_rows: int, colind: np.ndarray, rows: np.ndarray) -> ca.Sparsity:
-    """The sparsity with column pointers ``colind`` and row indices ``rows``, built in column blocks."""
+    """The sparsity with column pointers ``colind`` and row indices ``rows``, built in blocks of columns of at
+    most ``_CCS_BLOCK`` nonzeros (or one column)."""
     n_cols = colind.size - 1
     blocks = []
-    step = max(1, _CCS_BLOCK)
-    for c0 in range(0, max(n_cols, 1), step):
-        c1 = min(c0 + step, n_cols)
+    c0 = 0
+    while c0 < n_cols or not blocks:
+        c1 = int(np.searchsorted(colind, colind[c0] + _CCS_BLOCK, side="right")) - 1
+        c1 = min(max(c1, c0 + 1), n_cols)
         ci = colind[c0 : c1 + 1]
         blocks.append(ca.Sparsity(n_rows, c1 - c0, (ci - ci[0]).tolist(), rows[ci[0] : ci[-1]].tolist()))
+        c0 = c1
     return blocks[0] if len(blocks) == 1 else ca.horzcat(*blocks)
 
 
@@ -86,22 +89,9 @@ class Gather:
     all of them): the assembly of a source vector ``v`` (the stacked element blocks) into a sparse target."""
 
     shape: tuple[int, int]
-    rows: np.ndarray  # the target's nonzeros: row and column of each, column-major order
-    cols: np.ndarray
+    sparsity: ca.Sparsity  # the target's
     layers: tuple[tuple[np.ndarray | None, np.ndarray], ...]  # (where_r, index_r)
     n_source: int
-    _sparsity: list = field(default_factory=list, repr=False, compare=False)  # built once, on first use
-
-    @property
-    def sparsity(self) -> ca.Sparsity:
-        if not self._sparsity:
-            self._sparsity.append(self._pattern(None))
-        return self._sparsity[0]
-
-    def _pattern(self, where: np.ndarray | None) -> ca.Sparsity:
-        rows, cols = (self.rows, self.cols) if where is None else (self.rows[where], self.cols[where])
-        colind = np.searchsorted(cols, np.arange(self.shape[1] + 1))
-        return _sparsity_ccs(self.shape[0], colind, rows)
 
     def __call__(self, sources: list[ca.MX]) -> ca.MX:
         """The target (sparsity :attr:`sparsity`) from the source, given as consecutive blocks ``sources``
@@ -113,8 +103,7 @@ class Gather:
         offsets = np.cumsum([0] + [s.nnz() for s in sources])
         if offsets[-1] != self.n_source:
             raise ValueError(f"sources: expected {self.n_source} entries in all, got {offsets[-1]}")
-        nnz = self.rows.size
-        out = ca.MX.zeros(nnz, 1)
+        out = ca.MX.zeros(self.sparsity.nnz(), 1)
         parts = []
         for r, (where, index) in enumerate(self.layers):
             block = np.searchsorted(offsets, index, side="right") - 1
@@ -131,7 +120,7 @@ class Gather:
 
     def matrix(self) -> ca.DM:
         """The same map as a 0/1 matrix ``A`` with ``target nonzeros = A v`` (for checks on small meshes)."""
-        nnz = self.rows.size
+        nnz = self.sparsity.nnz()
         r = [np.arange(nnz) if where is None else where for where, _ in self.layers]
         c = [index for _, index in self.layers]
         if not r:
@@ -169,8 +158,8 @@ class Gather:
         for lay in layers:
             where = np.flatnonzero(lay >= 0)
             out.append((None, lay) if where.size == m else (where.astype(dtype), lay[where]))
-        dt = _index_dtype(max(shape))
-        return cls(shape, (keys % shape[0]).astype(dt), (keys // shape[0]).astype(dt), tuple(out), n_source)
+        colind = np.searchsorted(keys // shape[0], np.arange(shape[1] + 1))
+        return cls(shape, _sparsity_ccs(shape[0], colind, keys % shape[0]), tuple(out), n_source)
 
 
 def _pieces(pos: np.ndarray, start: int, stop: int) -> list[tuple[int, int]]:

@@ -77,8 +77,11 @@ def _step_function(model: Model, solver: str) -> ca.Function:
         return f.newton_step
     x, lam, mat, t = ca.MX.sym("x", model.n_free), ca.MX.sym("lam"), ca.MX.sym("mat", 3), ca.MX.sym("t")
     p = ca.MX.sym("p", model.n_params)
-    R = f.residual(x, lam, mat, t, p)
-    dx = -ca.solve(f.tangent(x, lam, mat, t, p), R, solver)
+    # the ``_up`` Functions at the supports' values, as ``residual`` and ``tangent`` call them: one call level
+    # less, so one copy of the tangent's nonzeros less in the work vector (8 bytes per nonzero)
+    upv = ca.DM(model.u_fixed[model.fixed])
+    R = f.residual_up(x, upv, lam, mat, t, p)
+    dx = -ca.solve(f.tangent_up(x, upv, lam, mat, t, p), R, solver)
     return ca.Function(f"newton_step_{solver}", [x, lam, mat, t, p], [R, dx], list(STATIC_INPUTS), ["R", "dx"])
 
 
