@@ -130,10 +130,16 @@ class Gather:
 
     @classmethod
     def from_pairs(
-        cls, shape: tuple[int, int], keys: np.ndarray, pairs: Iterator[tuple[np.ndarray, np.ndarray]], n_source: int
+        cls,
+        shape: tuple[int, int],
+        keys: np.ndarray,
+        pairs: Iterator[tuple[np.ndarray, np.ndarray]],
+        n_source: int,
+        sparsity: ca.Sparsity | None = None,
     ) -> Gather:
         """The gather onto the nonzeros ``keys`` (sorted ``col * shape[0] + row``) of the contributions ``pairs``:
-        blocks ``(position in keys, source index)``, the source indices ascending from block to block."""
+        blocks ``(position in keys, source index)``, the source indices ascending from block to block.
+        ``sparsity``: the pattern of ``keys`` where it is known already."""
         m = keys.size
         dtype = _index_dtype(max(n_source, m))
         count = np.zeros(m, dtype=np.int32)
@@ -158,8 +164,10 @@ class Gather:
         for lay in layers:
             where = np.flatnonzero(lay >= 0)
             out.append((None, lay) if where.size == m else (where.astype(dtype), lay[where]))
-        colind = np.searchsorted(keys // shape[0], np.arange(shape[1] + 1))
-        return cls(shape, _sparsity_ccs(shape[0], colind, keys % shape[0]), tuple(out), n_source)
+        if sparsity is None:
+            colind = np.searchsorted(keys // shape[0], np.arange(shape[1] + 1))
+            sparsity = _sparsity_ccs(shape[0], colind, keys % shape[0])
+        return cls(shape, sparsity, tuple(out), n_source)
 
 
 def _pieces(pos: np.ndarray, start: int, stop: int) -> list[tuple[int, int]]:
@@ -169,6 +177,17 @@ def _pieces(pos: np.ndarray, start: int, stop: int) -> list[tuple[int, int]]:
     breaks = start + 1 + np.flatnonzero(np.diff(pos[start:stop]) != 1)
     runs = np.concatenate([[start], breaks, [stop]]) if breaks.size * _MIN_RUN <= stop - start else [start, stop]
     return [(a, min(a + _PIECE, b)) for a, b in zip(runs[:-1], runs[1:], strict=True) for a in range(a, b, _PIECE)]
+
+
+def _incidence_pattern(loc: np.ndarray, n_free: int) -> ca.Sparsity:
+    """The tangent's pattern as casadi's product ``B B^T`` of the element incidence ``B`` (free coordinate x
+    element): the union of the element blocks, computed in C++ (built from Python lists, a pattern of 10^7
+    nonzeros costs several times its size on the way)."""
+    cols = np.sort(loc, axis=1)
+    counts = np.sum(cols >= 0, axis=1)
+    colind = np.concatenate([[0], np.cumsum(counts)])
+    incidence = _sparsity_ccs(n_free, colind, cols[cols >= 0])
+    return ca.mtimes(incidence, incidence.T)
 
 
 def _hessian_blocks(loc: np.ndarray, n_free: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
@@ -228,7 +247,9 @@ class Scatter:
         keys = _sorted_unique(np.concatenate(blocks)) if blocks else np.zeros(0, dtype=np.int64)
         del blocks
         pairs = ((np.searchsorted(keys, k), s) for k, s in _hessian_blocks(loc, n_free))
-        hess = Gather.from_pairs((n_free, n_free), keys, pairs, n_el * n_e * n_e)
+        hess = Gather.from_pairs((n_free, n_free), keys, pairs, n_el * n_e * n_e, _incidence_pattern(loc, n_free))
+        if hess.sparsity.nnz() != keys.size:  # cannot happen: the product's pattern is the union of the blocks
+            raise RuntimeError(f"tangent pattern of {hess.sparsity.nnz()} nonzeros for {keys.size} distinct entries")
         return cls(hess.sparsity, grad, hess)
 
     @classmethod

@@ -1,16 +1,19 @@
-"""Static scaling: the slender `cable` cantilever solved by Newton from 10 to 10^5 elements, build apart from
-solve, peak memory per size, and the fitted exponent of the solve time, t ~ n^k.
+"""Static scaling: the slender cantilever (`cable`, or the paper's `ne` with ``--element ne``) solved by Newton
+from 10 to 10^5 elements, build apart from solve, peak memory per size, and the fitted exponent of the solve
+time, t ~ n^k.
 
-    python benchmarks/bench_static_scaling.py [--sizes 10 100 1000 10000 50000 100000] [--repeats 3]
-                                              [--interpreted] [--readme]
+    python benchmarks/bench_static_scaling.py [--element cable|ne] [--sizes 10 100 1000 10000 50000 100000]
+                                              [--repeats 3] [--interpreted] [--readme]
 
 Each size runs in its own process (so that its peak resident memory is its own, read from ``getrusage``):
 build = the model's Functions with the compiled kernels (loaded from the cache; compiled once otherwise) and
 the prepared Newton; solve = ``PreparedNewton.solve`` from the reference (median of the repeats).  A size
 beyond double precision is refused before any graph is built (:mod:`ancf_casadi.diagnostics.precision`) and
-reported as such.  The tip deflection is compared with the tip of 10^3 elements (converged for the cubic
-cable).  Writes benchmarks/results/static_scaling.json and, with --readme, the table between the markers in
-benchmarks/README.md.
+reported as such.  The tip deflection is compared with the tip of 10^3 elements for the cubic cable (converged
+there) and, for `ne` (whose tip converges at first order in the element length: its transverse gradients are
+linear along the element), with the Richardson extrapolation of the tips at 10^3, 10^4 and 10^5 elements.
+Peak memory is read after the build and after the solves.  Writes benchmarks/results/static_scaling.json
+(``static_scaling_ne.json``) and, with --readme, the table between the markers in benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -32,14 +35,14 @@ sys.path.insert(0, str(HERE.parent))
 L, H, W, E, NU, F = 1.0, 0.01, 0.01, 2e11, 0.3, 10.0
 
 
-def cantilever(n: int, compiled: bool):
-    """The slender cable cantilever of ``n`` elements under its tip force (compiled kernels or not)."""
+def cantilever(n: int, compiled: bool, element: str = "cable"):
+    """The slender cantilever of ``n`` ``element`` elements under its tip force (compiled kernels or not)."""
     import ancf_casadi as ac
     from ancf_casadi.compiled import CompileOptions
 
     mat = ac.plane_stress(E=E, nu=NU, shear_factor=ac.paper_shear_factor(NU))
     return ac.Model(
-        ac.Beam("cable", L, H, W, n),
+        ac.Beam(element, L, H, W, n),
         mat,
         [ac.Clamp(at=0.0)],
         [ac.PointForce(at=L, value=(0.0, -F))],
@@ -47,12 +50,16 @@ def cantilever(n: int, compiled: bool):
     )
 
 
-def one(n: int, repeats: int, compiled: bool) -> dict:
+def _peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
+
+
+def one(n: int, repeats: int, compiled: bool, element: str = "cable") -> dict:
     import ancf_casadi as ac
     from ancf_casadi import diagnostics
     from ancf_casadi.compiled import path_of
 
-    model = cantilever(n, compiled)
+    model = cantilever(n, compiled, element)
     out: dict = {"n_elements": n, "n_unknowns": model.n_free}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -66,6 +73,7 @@ def one(n: int, repeats: int, compiled: bool) -> dict:
     model.functions  # noqa: B018 - built here, apart from the solve
     prepared = ac.Newton().prepare(model)
     out["build_s"] = time.perf_counter() - t0
+    out["peak_build_mb"] = _peak_mb()
     out["path"] = path_of(model.functions.residual)
     times, res = [], None
     for _ in range(repeats):
@@ -83,20 +91,20 @@ def one(n: int, repeats: int, compiled: bool) -> dict:
         iterations=res.iterations,
         tip_uy=float(model.point(model.full(res.x), L)[0][1] - ref[1]),
         linear_solver=prepared.linear_solver,
-        peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3,
+        peak_rss_mb=_peak_mb(),
     )
     out["s_per_iteration"] = out["solve_s"] / max(res.iterations, 1)
     return out
 
 
-def interleaved(sizes: list[int], repeats: int, compiled: bool) -> dict:
+def interleaved(sizes: list[int], repeats: int, compiled: bool, element: str = "cable") -> dict:
     """Solve times of all ``sizes`` built in one process, the sizes taking turns in every repetition (a burst of
     load on a shared machine then hits every size alike); medians."""
     import ancf_casadi as ac
 
     built = {}
     for n in sizes:
-        model = cantilever(n, compiled)
+        model = cantilever(n, compiled, element)
         built[n] = (model, ac.Newton().prepare(model))
     samples: dict[int, list[float]] = {n: [] for n in sizes}
     iters: dict[int, int] = {}
@@ -120,11 +128,27 @@ def fit(ns, ts) -> float:
     return float(np.polyfit(np.log(ns), np.log(ts), 1)[0])
 
 
-def table(rows: list[dict], exps: dict, inter: dict | None = None) -> str:
-    ref = next((r["tip_uy"] for r in rows if r["n_elements"] == 1000 and "tip_uy" in r), None)
+def reference(rows: list[dict], element: str) -> tuple[float | None, str]:
+    """(reference tip, its label): the tip of 10^3 elements for the cable; for `ne` the Richardson extrapolation of
+    the tips at 10^3, 10^4, 10^5 elements (order estimated from the three), else the finest tip solved."""
+    tips = {r["n_elements"]: r["tip_uy"] for r in rows if "tip_uy" in r}
+    if element == "cable":
+        return tips.get(1000), "vs 10^3"
+    if all(n in tips for n in (1000, 10000, 100000)):
+        t1, t2, t3 = tips[1000], tips[10000], tips[100000]
+        order = float(np.log10((t2 - t1) / (t3 - t2)))
+        return t3 + (t3 - t2) / (10**order - 1), f"vs Richardson (order {order:.2f})"
+    if not tips:
+        return None, "-"
+    finest = max(tips)
+    return tips[finest], f"vs {finest}"
+
+
+def table(rows: list[dict], exps: dict, inter: dict | None = None, element: str = "cable") -> str:
+    ref, label = reference(rows, element)
     lines = [
         "| elements | unknowns | build (s) | solve (s) | iterations | per iteration (s) | accepted on | "
-        "scaled residual / floor | tip u_y (m) | vs 10^3 | peak RSS (MB) | kB per element |",
+        f"scaled residual / floor | tip u_y (m) | {label} | peak RSS build / solve (MB) | kB per element |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
@@ -136,10 +160,11 @@ def table(rows: list[dict], exps: dict, inter: dict | None = None) -> str:
             )
             continue
         rel = f"{abs(r['tip_uy'] / ref - 1):.1e}" if ref else "-"
+        build_mb = f"{r['peak_build_mb']:.0f} / " if "peak_build_mb" in r else ""
         lines.append(
             f"| {r['n_elements']} | {r['n_unknowns']} | {r['build_s']:.3g} | {r['solve_s']:.3g} | {r['iterations']} | "
             f"{r['s_per_iteration']:.3g} | {r['criterion']} | {r['residual']:.1e} / {r['floor']:.1e} | "
-            f"{r['tip_uy']:.12e} | {rel} | {r['peak_rss_mb']:.0f} | {kb:.1f} |"
+            f"{r['tip_uy']:.12e} | {rel} | {build_mb}{r['peak_rss_mb']:.0f} | {kb:.1f} |"
         )
     lines.append("")
     if inter:
@@ -157,21 +182,23 @@ def table(rows: list[dict], exps: dict, inter: dict | None = None) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
+    p.add_argument("--element", choices=("cable", "ne"), default="cable")
     p.add_argument("--sizes", type=int, nargs="+", default=[10, 100, 1000, 10000, 50000, 100000])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--interpreted", action="store_true", help="the interpreted kernels instead of the compiled")
     p.add_argument("--one", type=int, help=argparse.SUPPRESS)
     p.add_argument("--interleaved", type=int, nargs="*", help="also time these sizes interleaved in one process")
     p.add_argument("--readme", action="store_true")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "static_scaling.json")
+    p.add_argument("--out", type=Path, help="default benchmarks/results/static_scaling[_ne].json")
     args = p.parse_args(argv)
+    suffix = "" if args.element == "cable" else f"_{args.element}"
+    out = args.out or HERE / "results" / f"static_scaling{suffix}.json"
     if args.one is not None:
-        print(json.dumps(one(args.one, args.repeats, not args.interpreted)))
+        print(json.dumps(one(args.one, args.repeats, not args.interpreted, args.element)))
         return 0
     rows = []
-    for n in args.sizes:
-        reps = args.repeats if n <= 10000 else 1
-        cmd = [sys.executable, __file__, "--one", str(n), "--repeats", str(reps)]
+    for n in args.sizes:  # one process per size, one after the other
+        cmd = [sys.executable, __file__, "--one", str(n), "--repeats", str(args.repeats), "--element", args.element]
         cmd += ["--interpreted"] if args.interpreted else []
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         if proc.returncode != 0:
@@ -186,24 +213,29 @@ def main(argv=None) -> int:
         ns = [r["n_elements"] for r in solved]
         for key in ("solve_s", "s_per_iteration", "build_s"):
             exps[key] = {"exponent": fit(ns, [r[key] for r in solved]), "n": ns}
-    result = {"path": "interpreted" if args.interpreted else "compiled", "rows": rows, "exponents": exps}
+    path = "interpreted" if args.interpreted else "compiled"
+    result = {"element": args.element, "path": path, "rows": rows, "exponents": exps}
     if args.interleaved:
-        inter = interleaved(args.interleaved, args.repeats, not args.interpreted)
+        inter = interleaved(args.interleaved, args.repeats, not args.interpreted, args.element)
         ns = [int(k) for k in inter]
         result["interleaved"] = inter
         for key in ("solve_s", "s_per_iteration"):
             exps[f"{key} (interleaved)"] = {"exponent": fit(ns, [v[key] for v in inter.values()]), "n": ns}
         print(inter)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=2))
-    print(table(rows, exps, result.get("interleaved")))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2))
+    text_table = table(rows, exps, result.get("interleaved"), args.element)
+    print(text_table)
     if args.readme:
-        path = HERE / "README.md"
-        text = path.read_text()
-        start, end = "<!-- static-scaling:start -->", "<!-- static-scaling:end -->"
+        readme = HERE / "README.md"
+        text = readme.read_text()
+        start, end = (
+            f"<!-- static-scaling{suffix.replace('_', '-')}:start -->",
+            f"<!-- static-scaling{suffix.replace('_', '-')}:end -->",
+        )
         head, rest = text.split(start)
         _, tail = rest.split(end)
-        path.write_text(head + start + "\n" + table(rows, exps, result.get("interleaved")) + "\n" + end + tail)
+        readme.write_text(head + start + "\n" + text_table + "\n" + end + tail)
     return 0
 
 
