@@ -17,7 +17,7 @@ serves a whole load path, parameter sweep, time history or control.  ``t`` and `
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING
 
@@ -51,13 +51,21 @@ class ModelFunctions:
     residual: ca.Function  # -> R = dU/dx - lam (dW/dx + P^T Q)
     tangent: ca.Function  # -> K = dR/dx, sparse
     strain_energy: ca.Function  # -> U
-    newton_step: ca.Function  # -> (R, dx) with K dx = -R (sparse LU)
     # the same with the supported coordinates' displacements ``up`` (in ``Model.fixed`` order) as an input,
     # for prescribed motions, each ``(x, up, lam, mat, t, p)``: -> (U, W) with W the loads' work at lam = 1;
     # -> R; -> K.  Separate Functions, so that evaluating one does not pay for the others.
     energy_up: ca.Function
     residual_up: ca.Function
     tangent_up: ca.Function
+    # builds ``newton_step`` on first use: its LU's symbolic analysis costs memory of the tangent's size
+    _newton_step: list = field(repr=False, compare=False)
+
+    @property
+    def newton_step(self) -> ca.Function:
+        """``(x, lam, mat, t, p) -> (R, dx)`` with ``K dx = -R`` (sparse LU), built on first use."""
+        if not isinstance(self._newton_step[0], ca.Function):
+            self._newton_step[0] = self._newton_step[0]()
+        return self._newton_step[0]
 
 
 def element_mass(dofs: DofMap, density: float) -> np.ndarray:
@@ -233,20 +241,22 @@ def model_functions(model: Model) -> ModelFunctions:
         geom = ca.DM(mb.geom)
         # a curved reference: each element's reference coordinates, numeric data mapped with the displacements
         data = [ca.DM(model.q_ref[view.element_dofs()].T)] if curved else []
-        strains.append(ca.sum2(mapped(kernel.energy, n)(ue, geom, mat, *data)))
         # gradient and Hessian mapped in chunks: a map over n elements carries dense patterns of its n blocks
         # (and, compiled, its Jacobian's), 8 bytes per entry each; the chunks share theirs
+        energy_maps: dict[int, ca.Function] = {}
         grad_maps: dict[int, ca.Function] = {}
         hess_maps: dict[int, ca.Function] = {}
         for c0 in range(0, n, MAP_CHUNK):
             c = min(MAP_CHUNK, n - c0)
             if c not in grad_maps:
+                energy_maps[c] = mapped(kernel.energy, c)
                 # compiled: differentiable (continuation, rootfinders, optimal control differentiate the residual)
                 grad_maps[c] = (
                     mapped(kernel.gradient, c) if compiled is None else compiled.mapped_gradient(c, model.threads)
                 )
                 hess_maps[c] = mapped(kernel.hessian, c)
             args = [ue if c == n else ue[:, c0 : c0 + c], geom, mat, *[d[:, c0 : c0 + c] for d in data]]
+            strains.append(ca.sum2(energy_maps[c](*args)))
             grads.append(grad_maps[c](*args)[1])
             hessians.append(hess_maps[c](*args))
     strain = strains[0] if len(strains) == 1 else sum(strains[1:], strains[0])
@@ -269,14 +279,18 @@ def model_functions(model: Model) -> ModelFunctions:
     R = residual_up(x, upv, lam, mat, t, p)
     K = tangent_up(x, upv, lam, mat, t, p)
     inputs = [x, lam, mat, t, p]
-    dx = -ca.solve(K, R, "csparse")
+
+    def newton_step() -> ca.Function:
+        dx = -ca.solve(K, R, "csparse")
+        return _function("newton_step", inputs, [R, dx], STATIC_INPUTS, ["R", "dx"])
+
     return ModelFunctions(
         potential=_function("potential", inputs, [U - lam * W], STATIC_INPUTS, ["Pi"]),
         residual=_function("residual", inputs, [R], STATIC_INPUTS, ["R"]),
         tangent=_function("tangent", inputs, [K], STATIC_INPUTS, ["K"]),
         strain_energy=_function("strain_energy", inputs, [U], STATIC_INPUTS, ["U"]),
-        newton_step=_function("newton_step", inputs, [R, dx], STATIC_INPUTS, ["R", "dx"]),
         energy_up=energy_up,
         residual_up=residual_up,
         tangent_up=tangent_up,
+        _newton_step=[newton_step],
     )

@@ -1,0 +1,115 @@
+"""The assembly by gathers (:mod:`ancf_casadi.scatter`) against the products with constant 0/1 matrices it
+replaces, the model's Functions independent of the chunk sizes, and a 10^4-element `ne` cantilever solved
+through it."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import ancf_casadi as ac
+from ancf_casadi import assembly, scatter
+from ancf_casadi.compiled import CompileOptions
+from ancf_casadi.geometry import Straight
+from ancf_casadi.structure import Joint, Structure
+
+H = W = 0.01
+
+
+def cantilever(element: str, n: int, compiled: bool = False) -> ac.Model:
+    mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
+    options = CompileOptions(cached_only=True) if compiled else None
+    beam = ac.Beam(element, 1.0, H, W, n)
+    return ac.Model(beam, mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=1.0, value=(0.0, -10.0))], compiled=options)
+
+
+def jointed(element: str = "ne") -> ac.Model:
+    mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
+    a = ac.Member("a", ac.Beam(element, 0.5, H, W, 5))
+    b = ac.Member("b", ac.Beam(element, 0.5, H, W, 4, geometry=Straight(origin=(0.5, 0.0), direction=(0.0, 1.0))))
+    structure = Structure((a, b), (Joint("rigid", "a", "b"),))
+    load = ac.PointForce(at=0.5, value=(3.0, -10.0), member="b")
+    return ac.Model(structure, mat, [ac.Clamp(0.0, member="a")], [load])
+
+
+def _small_blocks(monkeypatch) -> None:
+    """Blocks, pieces and runs a few entries long, so that every seam of the block-wise assembly is crossed."""
+    monkeypatch.setattr(scatter, "_PIECE", 5)
+    monkeypatch.setattr(scatter, "_ELEMENT_BLOCK", 3)
+    monkeypatch.setattr(scatter, "_MIN_RUN", 2)
+    monkeypatch.setattr(scatter, "_CCS_BLOCK", 7)
+
+
+@pytest.mark.parametrize(("element", "n"), [("ne", 9), ("cable", 13)])
+def test_gathers_give_the_bits_of_the_matrix_products(monkeypatch, element, n):
+    """The old graph: ``grad = A_g vec(G_e)``, ``nonzeros(K) = A_h vec(H_e)`` with constant 0/1 matrices; the new
+    one gathers from the element blocks in chunks.  Both sum each entry's contributions in the same order: equal to
+    the last bit on random blocks."""
+    _small_blocks(monkeypatch)
+    model = cantilever(element, n)
+    n_e = model.beam.element.n_dofs
+    sc = assembly.Scatter.build(model.dofs.element_dofs(), model.free_index, model.n_free)
+    rng = np.random.default_rng(1)
+    chunks = [4] * (n // 4) + ([n % 4] if n % 4 else [])
+    g_syms = [ca.MX.sym(f"g{i}", n_e, c) for i, c in enumerate(chunks)]
+    h_syms = [ca.MX.sym(f"h{i}", n_e, n_e * c) for i, c in enumerate(chunks)]
+    g_vals = [rng.standard_normal((n_e, c)) for c in chunks]
+    h_vals = [rng.standard_normal((n_e, n_e * c)) for c in chunks]
+    new_g = ca.Function("g", g_syms, [sc.gradient(g_syms)])(*g_vals)
+    new_k = ca.Function("k", h_syms, [sc.tangent(h_syms)])(*h_vals)
+    g_all = ca.MX.sym("g", n_e * n)
+    h_all = ca.MX.sym("h", n_e * n_e * n)
+    old_g = ca.Function("g", [g_all], [sc.grad @ g_all])(np.concatenate([v.ravel(order="F") for v in g_vals]))
+    old_k = ca.Function("k", [h_all], [sc.hess @ h_all])(np.concatenate([v.ravel(order="F") for v in h_vals]))
+    assert new_k.sparsity() == sc.sparsity and sc.hess.shape[0] == sc.sparsity.nnz()
+    np.testing.assert_array_equal(np.array(new_g).ravel(), np.array(old_g).ravel())
+    np.testing.assert_array_equal(np.array(new_k.nonzeros()), np.array(old_k).ravel())
+    # every free entry of every element block lands once; the clamped node's entries are dropped
+    loc = model.free_index[model.dofs.element_dofs()]
+    assert sc.hess.nnz() == int(np.sum(np.sum(loc >= 0, axis=1) ** 2))
+
+
+def test_the_tangent_pattern_is_the_union_of_the_element_blocks():
+    model = cantilever("ne", 6)
+    sc = model.scatter
+    dense = np.zeros((model.n_free, model.n_free), dtype=bool)
+    for idx in model.free_index[model.dofs.element_dofs()]:
+        idx = idx[idx >= 0]
+        dense[np.ix_(idx, idx)] = True
+    np.testing.assert_array_equal(np.array(ca.DM(sc.sparsity, 1.0)) != 0, dense)
+
+
+@pytest.mark.parametrize("make", [lambda: cantilever("ne", 11), jointed], ids=["beam", "jointed"])
+def test_the_model_functions_do_not_depend_on_the_chunk_sizes(monkeypatch, make):
+    """Residual and tangent of a model mapped in one chunk and in chunks of 3 elements (joints: through the
+    coefficient matrices, the chunks concatenated) are equal to the last bit."""
+    x = 1e-3 * np.random.default_rng(2).standard_normal(make().n_free)
+
+    def evaluate(chunk: int):
+        monkeypatch.setattr(assembly, "MAP_CHUNK", chunk)
+        model = make()
+        f = model.functions
+        args = (x, 0.8, model.mat, 0.0, model.p_default)
+        return np.array(f.residual(*args)).ravel(), np.array(f.tangent(*args).nonzeros())
+
+    r1, k1 = evaluate(4096)
+    _small_blocks(monkeypatch)
+    r3, k3 = evaluate(3)
+    np.testing.assert_array_equal(r3, r1)
+    np.testing.assert_array_equal(k3, k1)
+
+
+@pytest.mark.slow
+def test_ten_thousand_ne_elements_solve_to_the_converging_tip():
+    """10^4 `ne` elements through the block-wise assembly (compiled where cached): the solve converges and the
+    tip continues the first-order convergence of 10^2 and 10^3 elements (the element's transverse gradients are
+    linear along it; measured differences 5.7e-6, 5.7e-7 relative per decade): its change from 10^3 is 1/10 of
+    the change from 10^2 to 10^3, to 5 %."""
+    tips = {}
+    for n in (100, 1000, 10_000):
+        sol = ac.solve_static(cantilever("ne", n, compiled=True), ac.Newton())
+        assert sol.status.ok
+        tips[n] = float(sol.tip()["displacement"][1])
+    coarse, fine = tips[1000] - tips[100], tips[10_000] - tips[1000]
+    assert fine / coarse == pytest.approx(0.1, rel=0.05)
