@@ -266,7 +266,8 @@ def model_functions(model: Model) -> ModelFunctions:
     # loads, each through the assembly context
     work, load_grad, load_jac = _loads(model, q, x, t, p, P)
     residual = grad - lam * load_grad
-    tangent = hess - lam * load_jac
+    # a load whose Jacobian is structurally zero (a dead load) adds nothing: no second copy of the tangent
+    tangent = hess if load_jac.nnz() == 0 else hess - lam * load_jac
     gen_in = [x, up, lam, mat, t, p]
     energy_up = _function("energy_up", gen_in, [strain, work], UP_INPUTS, ["U", "W"])
     residual_up = _function("residual_up", gen_in, [residual], UP_INPUTS, ["R"])

@@ -70,8 +70,7 @@ def one(n: int, repeats: int, compiled: bool, element: str = "cable") -> dict:
             out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
             return out
     t0 = time.perf_counter()
-    model.functions  # noqa: B018 - built here, apart from the solve
-    prepared = ac.Newton().prepare(model)
+    prepared = ac.Newton().prepare(model)  # builds the model's Functions: here, apart from the solve
     out["build_s"] = time.perf_counter() - t0
     out["peak_build_mb"] = _peak_mb()
     out["path"] = path_of(model.functions.residual)

@@ -70,8 +70,9 @@ class Newton:
         return PreparedNewton(self, model)
 
 
-def _step_function(model: Model, solver: str) -> ca.Function:
-    """``(x, lam, mat, t, p) -> (R, dx)`` with ``K dx = -R`` by ``solver`` (built once per prepared solver)."""
+def _step_function(model: Model, solver: str, linsol: ca.Linsol | None = None) -> ca.Function:
+    """``(x, lam, mat, t, p) -> (R, dx)`` with ``K dx = -R`` by ``solver`` (built once per prepared solver), through
+    ``linsol`` if it is for the tangent's pattern."""
     f = model.functions
     if solver == "csparse":
         return f.newton_step
@@ -81,8 +82,21 @@ def _step_function(model: Model, solver: str) -> ca.Function:
     # less, so one copy of the tangent's nonzeros less in the work vector (8 bytes per nonzero)
     upv = ca.DM(model.u_fixed[model.fixed])
     R = f.residual_up(x, upv, lam, mat, t, p)
-    dx = -ca.solve(f.tangent_up(x, upv, lam, mat, t, p), R, solver)
+    K = f.tangent_up(x, upv, lam, mat, t, p)
+    dx = -(linsol.solve(K, R) if linsol is not None and linsol.sparsity() == K.sparsity() else ca.solve(K, R, solver))
     return ca.Function(f"newton_step_{solver}", [x, lam, mat, t, p], [R, dx], list(STATIC_INPUTS), ["R", "dx"])
+
+
+def _early_linsol(model: Model, solver: str) -> ca.Linsol | None:
+    """The factorisation's symbolic analysis on the elastic tangent's pattern, before the model's Functions are
+    built: its temporaries (about 10 kB per `ne` element) then do not come on top of theirs.  Used where the
+    loads add no entries to the pattern (dead loads); ``None`` for the LU, or where the graphs exist already."""
+    if solver != "ldl" or "functions" in vars(model):
+        return None
+    try:
+        return ca.Linsol("newton_linsol", solver, model.scatter.sparsity)
+    except RuntimeError:  # a pattern the solver refuses (not symmetric): the solve decides
+        return None
 
 
 @dataclass
@@ -96,13 +110,14 @@ class PreparedNewton:
         from ..diagnostics import roundoff_estimate
 
         self.d, self.s = _scaling(self.model)
-        self.residual = self.model.functions.residual
         solver = self.options.linear_solver
         if solver == "auto":
             solver = "ldl" if self.model.conservative else "csparse"
         self.linear_solver = solver
+        linsol = _early_linsol(self.model, solver)
+        self.residual = self.model.functions.residual
         # numpy in, numpy out through casadi's buffers: no DM conversion per iteration
-        self.step = FastCall(_step_function(self.model, solver))
+        self.step = FastCall(_step_function(self.model, solver, linsol))
         self._fallback: FastCall | None = None
         try:
             self.floor = roundoff_estimate(self.model)
