@@ -6,14 +6,17 @@ joints every entry of ``vec(H_e)`` either lands on exactly one nonzero of ``K`` 
 coordinate), so the assembly is a sum of gathers (:class:`Gather`): the nonzeros of ``K`` are
 ``v[i_1] + v[i_2] + ...`` with ``v = vec(H_e)``, where layer ``r`` lists, for each nonzero that receives at least
 ``r`` contributions, the ``r``-th in ascending order of ``v`` (a chain of elements: one layer over all nonzeros,
-a second over the blocks of the shared nodes).  The graph stores one integer per element-block entry and
-evaluates no constant: a constant 0/1 matrix (``nonzeros(K) = A_h vec(H_e)``, the form kept for joints, whose
-coefficients are not 0/1) is copied into the work vector at every call and costs 24 bytes per entry of
-``vec(H_e)`` as data and as work, the largest part of the memory at 10^4 elements and beyond.  Summed in the
-matrix product's order, both give the same bits.
+a second over the blocks of the shared nodes).  Summed in the order of the matrix product it replaces
+(``nonzeros(K) = A_h vec(H_e)`` with a constant 0/1 matrix, the form kept for joints, whose coefficients are
+not 0/1), both give the same bits.  That constant was copied into the work vector at every call and cost 24
+bytes per entry of ``vec(H_e)`` as data and again as work; the gathers store 8 bytes per entry (the source
+index; a run of consecutive target positions is a slice) and write into one vector of the tangent's nonzeros,
+in place, element block after element block (the kernels are mapped in chunks), so the work vector holds the
+tangent and one block.
 
 The index arrays are built in element blocks in numpy (int32 where they fit) and handed to casadi in blocks:
-its constructors take Python lists, and lists of 10^7 Python ints cost gigabytes.
+its constructors take Python lists, and lists of 10^7 Python ints cost gigabytes.  The tangent's pattern is
+casadi's product of the element incidence with its transpose (built in C++, not from lists).
 """
 
 from __future__ import annotations
@@ -57,13 +60,6 @@ def _sparsity_ccs(n_rows: int, colind: np.ndarray, rows: np.ndarray) -> ca.Spars
         blocks.append(ca.Sparsity(n_rows, c1 - c0, (ci - ci[0]).tolist(), rows[ci[0] : ci[-1]].tolist()))
         c0 = c1
     return blocks[0] if len(blocks) == 1 else ca.horzcat(*blocks)
-
-
-def _ones_ccs(n_rows: int, n_cols: int, cols: np.ndarray, rows: np.ndarray) -> ca.DM:
-    """A 0/1 DM with ones at (``rows``, ``cols``), ``cols`` sorted, at most one entry per (row, col)."""
-    colind = np.searchsorted(cols, np.arange(n_cols + 1))
-    sp = _sparsity_ccs(n_rows, colind, np.asarray(rows, dtype=np.int64))
-    return ca.DM(sp, 1.0)
 
 
 def index_dm(index: np.ndarray) -> ca.DM:

@@ -7,7 +7,8 @@ time, t ~ n^k.
 
 Each size runs in its own process (so that its peak resident memory is its own, read from ``getrusage``):
 build = the model's Functions with the compiled kernels (loaded from the cache; compiled once otherwise) and
-the prepared Newton; solve = ``PreparedNewton.solve`` from the reference (median of the repeats).  A size
+the prepared Newton; solve = ``PreparedNewton.solve`` from the reference (median of the repeats, wall time and
+the process's CPU time: on a shared machine the CPU time is the steadier measure of the work).  A size
 beyond double precision is refused before any graph is built (:mod:`ancf_casadi.diagnostics.precision`) and
 reported as such.  The tip deflection is compared with the tip of 10^3 elements for the cubic cable (converged
 there) and, for `ne` (whose tip converges at first order in the element length: its transverse gradients are
@@ -74,16 +75,18 @@ def one(n: int, repeats: int, compiled: bool, element: str = "cable") -> dict:
     out["build_s"] = time.perf_counter() - t0
     out["peak_build_mb"] = _peak_mb()
     out["path"] = path_of(model.functions.residual)
-    times, res = [], None
+    times, cpu, res = [], [], None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = prepared.solve(np.zeros(model.n_free), 1.0)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     assert res is not None
     ref, _ = model.point(model.q_ref, L)
     out.update(
         solve_s=float(np.median(times)),
         solve_s_all=times,
+        solve_cpu_s=float(np.median(cpu)),
         status=res.status.value,
         criterion=res.criterion,
         residual=res.residual,
@@ -146,22 +149,24 @@ def reference(rows: list[dict], element: str) -> tuple[float | None, str]:
 def table(rows: list[dict], exps: dict, inter: dict | None = None, element: str = "cable") -> str:
     ref, label = reference(rows, element)
     lines = [
-        "| elements | unknowns | build (s) | solve (s) | iterations | per iteration (s) | accepted on | "
-        f"scaled residual / floor | tip u_y (m) | {label} | peak RSS build / solve (MB) | kB per element |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| elements | unknowns | build (s) | solve (s) | solve, CPU (s) | iterations | per iteration (s) | "
+        f"accepted on | scaled residual / floor | tip u_y (m) | {label} | peak RSS build / solve (MB) | "
+        "kB per element |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         kb = 1e3 * r["peak_rss_mb"] / r["n_elements"]
         if "refused" in r:
             lines.append(
-                f"| {r['n_elements']} | {r['n_unknowns']} | refused: {r['refused'][:90]}... | | | | | | | | "
+                f"| {r['n_elements']} | {r['n_unknowns']} | refused: {r['refused'][:90]}... | | | | | | | | | "
                 f"{r['peak_rss_mb']:.0f} | {kb:.1f} |"
             )
             continue
         rel = f"{abs(r['tip_uy'] / ref - 1):.1e}" if ref else "-"
         build_mb = f"{r['peak_build_mb']:.0f} / " if "peak_build_mb" in r else ""
         lines.append(
-            f"| {r['n_elements']} | {r['n_unknowns']} | {r['build_s']:.3g} | {r['solve_s']:.3g} | {r['iterations']} | "
+            f"| {r['n_elements']} | {r['n_unknowns']} | {r['build_s']:.3g} | {r['solve_s']:.3g} | "
+            f"{r.get('solve_cpu_s', float('nan')):.3g} | {r['iterations']} | "
             f"{r['s_per_iteration']:.3g} | {r['criterion']} | {r['residual']:.1e} / {r['floor']:.1e} | "
             f"{r['tip_uy']:.12e} | {rel} | {build_mb}{r['peak_rss_mb']:.0f} | {kb:.1f} |"
         )
@@ -210,8 +215,9 @@ def main(argv=None) -> int:
     exps = {}
     if len(solved) >= 2:
         ns = [r["n_elements"] for r in solved]
-        for key in ("solve_s", "s_per_iteration", "build_s"):
-            exps[key] = {"exponent": fit(ns, [r[key] for r in solved]), "n": ns}
+        for key in ("solve_s", "solve_cpu_s", "s_per_iteration", "build_s"):
+            if all(key in r for r in solved):
+                exps[key] = {"exponent": fit(ns, [r[key] for r in solved]), "n": ns}
     path = "interpreted" if args.interpreted else "compiled"
     result = {"element": args.element, "path": path, "rows": rows, "exponents": exps}
     if args.interleaved:
