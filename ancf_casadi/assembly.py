@@ -255,10 +255,10 @@ def model_functions(model: Model) -> ModelFunctions:
                     mapped(kernel.gradient, c) if compiled is None else compiled.mapped_gradient(c, model.threads)
                 )
                 hess_maps[c] = mapped(kernel.hessian, c)
-            args = [ue if c == n else ue[:, c0 : c0 + c], geom, mat, *[d[:, c0 : c0 + c] for d in data]]
-            strains.append(ca.sum2(energy_maps[c](*args)))
-            grads.append(grad_maps[c](*args)[1])
-            hessians.append(hess_maps[c](*args))
+            ue_c, data_c = (ue if c == n else ue[:, c0 : c0 + c]), [d[:, c0 : c0 + c] for d in data]
+            strains.append(ca.sum2(energy_maps[c](ue_c, geom, mat, *data_c)))
+            grads.append(grad_maps[c](ue_c, geom, mat, *data_c)[1])
+            hessians.append(hess_maps[c](ue_c, geom, mat, *data_c))
     strain = strains[0] if len(strains) == 1 else sum(strains[1:], strains[0])
     sc = model.scatter
     grad = sc.gradient(grads)

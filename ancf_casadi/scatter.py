@@ -51,7 +51,7 @@ def _sparsity_ccs(n_rows: int, colind: np.ndarray, rows: np.ndarray) -> ca.Spars
     """The sparsity with column pointers ``colind`` and row indices ``rows``, built in blocks of columns of at
     most ``_CCS_BLOCK`` nonzeros (or one column)."""
     n_cols = colind.size - 1
-    blocks = []
+    blocks: list[ca.Sparsity] = []
     c0 = 0
     while c0 < n_cols or not blocks:
         c1 = int(np.searchsorted(colind, colind[c0] + _CCS_BLOCK, side="right")) - 1
