@@ -100,16 +100,20 @@ def test_the_model_functions_do_not_depend_on_the_chunk_sizes(monkeypatch, make)
     np.testing.assert_array_equal(k3, k1)
 
 
-@pytest.mark.slow
-def test_ten_thousand_ne_elements_solve_to_the_converging_tip():
-    """10^4 `ne` elements through the block-wise assembly (compiled where cached): the solve converges and the
-    tip continues the first-order convergence of 10^2 and 10^3 elements (the element's transverse gradients are
-    linear along it; measured differences 5.7e-6, 5.7e-7 relative per decade): its change from 10^3 is 1/10 of
-    the change from 10^2 to 10^3, to 5 %."""
-    tips = {}
-    for n in (100, 1000, 10_000):
-        sol = ac.solve_static(cantilever("ne", n, compiled=True), ac.Newton())
-        assert sol.status.ok
-        tips[n] = float(sol.tip()["displacement"][1])
-    coarse, fine = tips[1000] - tips[100], tips[10_000] - tips[1000]
-    assert fine / coarse == pytest.approx(0.1, rel=0.05)
+# the tip u_y at 10^4 elements with the constant-matrix assembly this one replaces (compiled, Newton, accepted on
+# the step; same machine), and the Richardson extrapolation of the tips at 10^3, 10^4, 10^5 elements
+# (benchmarks/README.md, "The paper's `ne` element to 10^5 elements", order 0.95)
+TIP_10K_BEFORE = -0.01998926630664365
+TIP_RICHARDSON = -0.0199893312
+
+
+def test_ten_thousand_ne_elements_solve_to_the_tip_of_before():
+    """10^4 `ne` elements through the block-wise assembly (compiled where cached, 2 chunks and a remainder):
+    converged on the step, the tip equals the old assembly's to 1e-12 relative (both stop within xtol = 1e-10
+    scaled of the same point; measured: to the last bit), and lies within its discretisation error of the
+    extrapolated tip (3.2e-6 relative measured, 5e-6 allowed), closer than 10^3 elements' (2.9e-5)."""
+    sol = ac.solve_static(cantilever("ne", 10_000, compiled=True), ac.Newton())
+    assert sol.status.ok and sol.criterion in ("step", "stalled step")
+    tip = float(sol.tip()["displacement"][1])
+    assert tip == pytest.approx(TIP_10K_BEFORE, rel=1e-12)
+    assert tip == pytest.approx(TIP_RICHARDSON, rel=5e-6)
