@@ -28,7 +28,7 @@ quadrature point of the element; ``mat = [E, nu, k_s]`` is symbolic.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 
@@ -84,14 +84,45 @@ def assumed_strain(*rules: AssumedStrain) -> Density:
     return density
 
 
-def _cable_terms(r_x, r_xx, cross_sq, measure: Measure):
-    """(axial strain, squared curvature) of a centreline with tangent ``r_x`` under ``measure``;
-    ``cross_sq = |r_x x r_xx|^2``."""
+def _chord_relative(field: PointField) -> PointField:
+    """The field with the first node's position subtracted from both nodes' positions: the same derivatives
+    (the position shape functions sum to one), formed from the chord ``p2 - p1`` (exact in floating point for
+    neighbouring nodes) instead of sums of terms of size ``|p| / l_e^2`` that cancel to the curvature.
+
+    Measured on the slender cantilever (``benchmarks/bench_precision.py``): with the positions themselves, a
+    10^4-element mesh evaluates the element gradient to 8e-7 and the tangent on a smooth mode to 1e-6
+    (relative), which moves the Newton step by 4 % there and grows as ~n^3.7, so that Newton does not converge
+    beyond about 5 x 10^4 elements; from the chord, both are at the round-off of the chord."""
+    el = field.element
+    dim = el.dim
+    per_node = len(el.coordinates) * dim
+    pos = [k for k, c in enumerate(el.parsed) if c.order == 0]
+    if len(pos) != 1 or field.u.numel() != el.nodes * per_node:
+        return field
+    off = pos[0] * dim
+    u = ca.vertcat(*[field.u[i] for i in range(field.u.numel())])
+    p1 = u[off : off + dim]
+    parts = []
+    for node in range(el.nodes):
+        base = node * per_node
+        for k in range(per_node):
+            i = base + k
+            if off <= k < off + dim:
+                parts.append(ca.SX(0) if node == 0 else u[i] - p1[k - off])
+            else:
+                parts.append(u[i])
+    return replace(field, u=ca.vertcat(*parts))
+
+
+def _cable_terms(u_x, r_x, cross_sq, measure: Measure):
+    """(axial strain, squared curvature) of a centreline with tangent ``r_x = e_1 + u_x`` under ``measure``;
+    ``cross_sq = |r_x x r_xx|^2``.  ``|r_x|^2 - 1 = 2 u_x[0] + |u_x|^2`` without the cancellation of the 1."""
     norm2 = ca.dot(r_x, r_x)
+    dn2 = 2 * u_x[0] + ca.dot(u_x, u_x)
     if measure is Measure.REISSNER:
         # |r'| - 1 = (|r'|^2 - 1) / (|r'| + 1), curvature per reference length
-        return (norm2 - 1) / (1 + ca.sqrt(norm2)), cross_sq / norm2**2
-    return 0.5 * (norm2 - 1), cross_sq / norm2**3  # Green strain, curvature per deformed length
+        return dn2 / (1 + ca.sqrt(norm2)), cross_sq / norm2**2
+    return 0.5 * dn2, cross_sq / norm2**3  # Green strain, curvature per deformed length
 
 
 def _curved_cable(field: PointField, mat, measure: Measure, planar: bool) -> ca.SX:
@@ -100,8 +131,9 @@ def _curved_cable(field: PointField, mat, measure: Measure, planar: bool) -> ca.
     spatial: the change of its magnitude)."""
     E, height = mat[0], field.geom[1]
     r0x, r0xx = field.reference_derivative(1, 0, 0), field.reference_derivative(2, 0, 0)
-    dx = field.derivative(1, 0, 0)
-    r_x, r_xx = r0x + dx, r0xx + field.derivative(2, 0, 0)
+    rel = _chord_relative(field)
+    dx = rel.derivative(1, 0, 0)
+    r_x, r_xx = r0x + dx, r0xx + rel.derivative(2, 0, 0)
     n2, n02 = ca.dot(r_x, r_x), ca.dot(r0x, r0x)
     dn2 = ca.dot(dx, 2 * r0x + dx)  # n2 - n02 without cancellation
     if planar:
@@ -131,14 +163,16 @@ def euler_bernoulli(field: PointField, law: Law, mat, measure: Measure = Measure
         return _curved_cable(field, mat, measure, planar=True)
     E = mat[0]
     height = field.geom[1]
-    r_x = ca.vertcat(1, 0) + field.derivative(1, 0, 0)
-    r_xx = field.derivative(2, 0, 0)
-    if measure is Measure.GREEN:  # the expression the paper's tables are reproduced with, unchanged
-        eps = 0.5 * (ca.dot(r_x, r_x) - 1)
+    rel = _chord_relative(field)
+    u_x = rel.derivative(1, 0, 0)
+    r_x = ca.vertcat(1, 0) + u_x
+    r_xx = rel.derivative(2, 0, 0)
+    if measure is Measure.GREEN:  # signed curvature (the paper's expression), strain without cancellation
+        eps = u_x[0] + 0.5 * ca.dot(u_x, u_x)
         norm2 = ca.dot(r_x, r_x)
         kappa = (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) / (norm2 * ca.sqrt(norm2))
         return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa**2
-    eps, kappa2 = _cable_terms(r_x, r_xx, (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) ** 2, measure)
+    eps, kappa2 = _cable_terms(u_x, r_x, (r_x[0] * r_xx[1] - r_x[1] * r_xx[0]) ** 2, measure)
     return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa2
 
 
@@ -156,10 +190,12 @@ def euler_bernoulli_3d(field: PointField, law: Law, mat, measure: Measure = Meas
         return _curved_cable(field, mat, measure, planar=False)
     E = mat[0]
     height = field.geom[1]
-    r_x = ca.vertcat(1, 0, 0) + field.derivative(1, 0, 0)
-    r_xx = field.derivative(2, 0, 0)
+    rel = _chord_relative(field)
+    u_x = rel.derivative(1, 0, 0)
+    r_x = ca.vertcat(1, 0, 0) + u_x
+    r_xx = rel.derivative(2, 0, 0)
     c = ca.cross(r_x, r_xx)
-    eps, kappa2 = _cable_terms(r_x, r_xx, ca.dot(c, c), measure)
+    eps, kappa2 = _cable_terms(u_x, r_x, ca.dot(c, c), measure)
     return 0.5 * E * eps**2 + 0.5 * E * height**2 / 12 * kappa2
 
 

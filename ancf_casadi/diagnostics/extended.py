@@ -1,0 +1,100 @@
+"""The planar cable's element energy, gradient and Hessian in numpy at any float precision.
+
+An independent evaluation of the ``cable`` kernel (Green measure, straight reference:
+``psi A = EA eps^2 / 2 + EI kappa^2 / 2``, ``eps = (|r_X|^2 - 1) / 2``, ``kappa = (r_X x r_XX) / |r_X|^3``, the
+element's Gauss rule), written by hand with the chain rule, vectorised over the elements, for
+``dtype=np.longdouble`` (64-bit significand on x86: three digits more than double).  The centreline
+derivatives are formed from the chord ``d = p2 - p1`` and the nodal slopes, so that no sum of terms of size
+``|p| / l_e^2`` cancels to the curvature (:mod:`ancf_casadi.energies`).  Used to measure where the double
+kernels and the assembly lose digits (``benchmarks/bench_precision.py``) and in the tests.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..quadrature import tensor_rule
+
+_J = np.array([[0.0, 1.0], [-1.0, 0.0]])  # c = r_x^T J r_xx = r_x[0] r_xx[1] - r_x[1] r_xx[0]
+
+
+def _rows(xi: np.ndarray, length, dtype):
+    """(B1, B2): (n_points, 2, 8) maps of the element displacements to u_X and u_XX at ``xi``."""
+    xi = xi.astype(dtype)
+    length = dtype(length)
+    a = np.stack([-6 * xi * (1 - xi) / length, 1 - 4 * xi + 3 * xi**2, 6 * xi * (1 - xi) / length, 3 * xi**2 - 2 * xi])
+    b = np.stack([-(6 - 12 * xi) / length**2, (6 * xi - 4) / length, (6 - 12 * xi) / length**2, (6 * xi - 2) / length])
+    eye = np.eye(2, dtype=dtype)
+    b1 = np.einsum("kg,ij->gikj", a, eye).reshape(len(xi), 2, 8)
+    b2 = np.einsum("kg,ij->gikj", b, eye).reshape(len(xi), 2, 8)
+    return b1, b2
+
+
+def _centreline(ue: np.ndarray, xi: np.ndarray, length, dtype):
+    """u_X and u_XX (n_el, n_points, 2) from the chord and the slopes (no cancellation of positions)."""
+    d = ue[:, 4:6] - ue[:, 0:2]
+    t1, t2 = ue[:, 2:4], ue[:, 6:8]
+    xi = xi.astype(dtype)[None, :, None]
+    length = dtype(length)
+    ux = 6 * xi * (1 - xi) / length * d[:, None] + (1 - 4 * xi + 3 * xi**2) * t1[:, None]
+    ux = ux + (3 * xi**2 - 2 * xi) * t2[:, None]
+    uxx = (6 - 12 * xi) / length**2 * (d[:, None] - length * (t1 + t2)[:, None] / 2) + ((t2 - t1) / length)[:, None]
+    return ux, uxx
+
+
+def cable_element(ue, geom, mat, dtype=np.longdouble, hessian: bool = True, quadrature: tuple[int, ...] = (5, 1)):
+    """(energy (n_el,), gradient (n_el, 8), Hessian (n_el, 8, 8) or None) of planar ``cable`` elements with
+    displacements ``ue`` (n_el, 8) from the straight reference, ``geom = [l_e, h, w]``, ``mat = [E, ...]``,
+    evaluated in ``dtype``."""
+    ue = np.asarray(ue).astype(dtype)
+    length, height, width = (dtype(g) for g in geom)
+    young = dtype(mat[0])
+    pts, wts = tensor_rule(quadrature)
+    xi, wt = pts[:, 0], wts.astype(dtype)
+    b1, b2 = _rows(xi, length, dtype)
+    ux, uxx = _centreline(ue, xi, length, dtype)
+    rx = ux.copy()
+    rx[..., 0] += 1
+    jj = _J.astype(dtype)
+    n2 = np.einsum("egi,egi->eg", rx, rx)
+    eps = (2 * ux[..., 0] + np.einsum("egi,egi->eg", ux, ux)) / 2  # (|r_x|^2 - 1) / 2 without cancellation
+    c = np.einsum("egi,ij,egj->eg", rx, jj, uxx)
+    kap = c / n2**1.5
+    ea, ei = young * height * width, young * height**3 * width / 12
+    vol = length * wt  # the Gauss weights times the element length
+    energy = ((ea * eps**2 + ei * kap**2) / 2 * vol).sum(axis=1)
+    deps = np.einsum("gik,egi->egk", b1, rx)  # d eps / du
+    dn = 2 * deps
+    dc = np.einsum("gik,ij,egj->egk", b1, jj, uxx) + np.einsum("gjk,ij,egi->egk", b2, jj, rx)
+    dkap = dc / n2[..., None] ** 1.5 - 1.5 * (c / n2**2.5)[..., None] * dn
+    grad = np.einsum("g,egk->ek", vol, ea * eps[..., None] * deps + ei * kap[..., None] * dkap)
+    if not hessian:
+        return energy, grad, None
+    d2eps = np.einsum("gik,gil->gkl", b1, b1)  # per point, the same for all elements
+    d2n = 2 * d2eps
+    d2c = np.einsum("gik,ij,gjl->gkl", b1, jj, b2)
+    d2c = d2c + np.swapaxes(d2c, 1, 2)
+    p32, p52, p72 = n2**-1.5, n2**-2.5, n2**-3.5
+    outer = np.einsum("egk,egl->egkl", dc, dn)
+    d2kap = (
+        p32[..., None, None] * d2c[None]
+        - 1.5 * p52[..., None, None] * (outer + np.swapaxes(outer, 2, 3))
+        + 3.75 * (c * p72)[..., None, None] * np.einsum("egk,egl->egkl", dn, dn)
+        - 1.5 * (c * p52)[..., None, None] * d2n[None]
+    )
+    hess = ea * (np.einsum("egk,egl->egkl", deps, deps) + eps[..., None, None] * d2eps[None])
+    hess = hess + ei * (np.einsum("egk,egl->egkl", dkap, dkap) + kap[..., None, None] * d2kap)
+    return energy, grad, np.einsum("g,egkl->ekl", vol, hess)
+
+
+def assemble(element_dofs: np.ndarray, values: np.ndarray, n_dofs: int) -> np.ndarray:
+    """Scatter element vectors (n_el, 8) into a global vector of ``n_dofs``, in the values' dtype."""
+    out = np.zeros(n_dofs, dtype=values.dtype)
+    np.add.at(out, element_dofs.ravel(), values.ravel())
+    return out
+
+
+def tangent_product(element_dofs: np.ndarray, hess: np.ndarray, v: np.ndarray, n_dofs: int) -> np.ndarray:
+    """``K v`` from the element Hessians (n_el, 8, 8) without forming K, in the Hessians' dtype."""
+    ve = np.asarray(v).astype(hess.dtype)[element_dofs]
+    return assemble(element_dofs, np.einsum("ekl,el->ek", hess, ve), n_dofs)
