@@ -70,21 +70,19 @@ def cable_element(ue, geom, mat, dtype=np.longdouble, hessian: bool = True, quad
     grad = np.einsum("g,egk->ek", vol, ea * eps[..., None] * deps + ei * kap[..., None] * dkap)
     if not hessian:
         return energy, grad, None
+    # the Hessian as per-point scalars times constant matrices plus three outer products (dn = 2 deps)
     d2eps = np.einsum("gik,gil->gkl", b1, b1)  # per point, the same for all elements
-    d2n = 2 * d2eps
     d2c = np.einsum("gik,ij,gjl->gkl", b1, jj, b2)
     d2c = d2c + np.swapaxes(d2c, 1, 2)
-    p32, p52, p72 = n2**-1.5, n2**-2.5, n2**-3.5
-    outer = np.einsum("egk,egl->egkl", dc, dn)
-    d2kap = (
-        p32[..., None, None] * d2c[None]
-        - 1.5 * p52[..., None, None] * (outer + np.swapaxes(outer, 2, 3))
-        + 3.75 * (c * p72)[..., None, None] * np.einsum("egk,egl->egkl", dn, dn)
-        - 1.5 * (c * p52)[..., None, None] * d2n[None]
-    )
-    hess = ea * (np.einsum("egk,egl->egkl", deps, deps) + eps[..., None, None] * d2eps[None])
-    hess = hess + ei * (np.einsum("egk,egl->egkl", dkap, dkap) + kap[..., None, None] * d2kap)
-    return energy, grad, np.einsum("g,egkl->ekl", vol, hess)
+    p52, p72 = n2**-2.5, n2**-3.5
+    w_ei = vol * ei * kap
+    hess = np.einsum("eg,gkl->ekl", vol * ea * eps - 3 * w_ei * c * p52, d2eps)
+    hess += np.einsum("eg,gkl->ekl", w_ei * n2**-1.5, d2c)
+    hess += np.einsum("egk,egl->ekl", (vol * ea + 15 * w_ei * c * p72)[..., None] * deps, deps)
+    mixed = np.einsum("egk,egl->ekl", (-3 * w_ei * p52)[..., None] * dc, deps)
+    hess += mixed + np.swapaxes(mixed, 1, 2)
+    hess += np.einsum("egk,egl->ekl", (vol * ei)[..., None] * dkap, dkap)
+    return energy, grad, hess
 
 
 def assemble(element_dofs: np.ndarray, values: np.ndarray, n_dofs: int) -> np.ndarray:

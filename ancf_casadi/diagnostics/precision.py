@@ -30,7 +30,7 @@ import numpy as np
 
 from .size import SizeWarning
 
-MAX_FLOOR = 1.5
+MAX_FLOOR = 100.0
 WARN_FLOOR = 0.1
 
 

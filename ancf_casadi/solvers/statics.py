@@ -22,6 +22,7 @@ from ..assembly import STATIC_INPUTS
 from ..compiled import FastCall
 from ..model import Model
 from ..solution import SolveError, StaticSolution, Status, StepResult
+from ..refine import refined_step
 from .ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
 
 __all__ = ["Ipopt", "Newton", "PreparedIpopt", "PreparedNewton", "Stepping", "roundoff_floor", "solve_static"]
@@ -106,6 +107,8 @@ class PreparedNewton:
         except (AttributeError, ValueError, RuntimeError, IndexError):  # a model the one-element estimate cannot read
             self.floor = 0.0
         self._accept = max(self.options.tol, STEP_RESIDUAL_BOUND, self.floor)
+        if solver == "ldl":  # long slender cable meshes: the step refined in extended precision (ancf_casadi.refine)
+            self.step = refined_step(self.model, self.step, self.floor)
 
     def _norm(self, r) -> float:
         return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
