@@ -20,17 +20,20 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import math
+
 import casadi as ca
 import numpy as np
 
-from .assembly import _compiled_kernel
-from .compiled import FastCall
+from .diagnostics.extended import cable_hessian
 from .loads import Gravity, PointForce
 from .materials import Measure
-from .preintegration import select_kernel
 
 REFINE_FLOOR = 0.1  # the round-off estimate (E I / L^2) above which the step is refined
-SWEEPS, SWEEP_TOL = 12, 1e-13  # refinement sweeps at most; stop when the residual of the step is this fraction
+CHUNK = 4096  # elements per block of the extended-precision Hessians (bounds the temporaries' memory)
+# GMRES steps per restart (each to GMRES_TOL), restarts at most; stop when the step's residual (in extended
+# precision) is below SWEEP_TOL of the residual, or when STAGNANT restarts have not halved the best residual
+KRYLOV, OUTER, SWEEP_TOL, STAGNANT, GMRES_TOL = 15, 6, 1e-9, 1, 1e-6
 
 
 def applies(model) -> bool:
@@ -53,7 +56,7 @@ class RefinedStep:
     """``(x, lam, mat, t, p) -> (R, dx)`` like the Newton step Function, with ``dx`` refined (module docs)."""
 
     model: Any
-    sweeps: int = SWEEPS
+    krylov: int = KRYLOV
     history: list = field(default_factory=list)  # per call: the relative residuals of the sweeps
 
     def __post_init__(self) -> None:
@@ -70,10 +73,6 @@ class RefinedStep:
         f = m.functions
         self._residual, self._tangent = f.residual, f.tangent
         self.linsol = ca.Linsol("refine_ldl", "ldl", f.tangent.sparsity_out(0))
-        kernel = select_kernel(m.beam.element, m.material.law, measure=m.material.measure, integration=m.integration)
-        if m.compiled is not None:
-            kernel = _compiled_kernel(kernel, m.compiled).kernel
-        self._hess = FastCall(kernel.hessian.map(n_el, [False, True, True], [False]))  # geom, mat shared
         self._symbolic = False
 
     def _element_u(self, x) -> np.ndarray:
@@ -82,11 +81,13 @@ class RefinedStep:
         return u[self.edofs]
 
     def hessians(self, x, mat) -> np.ndarray:
-        """(n_el, 8, 8) element Hessians at the free displacements ``x``: the model's kernel (compiled where the
-        model is), in double, each element's own (not yet summed into shared entries), as longdouble."""
-        ue = np.asarray(self._element_u(x), dtype=float)
-        out = self._hess(ue, self.geom, mat)[0]
-        return out.reshape(len(ue), 8, 8).astype(np.longdouble)
+        """(n_el, 8, 8) element Hessians in longdouble at the free displacements ``x``
+        (:func:`ancf_casadi.diagnostics.extended.cable_element`, in blocks of :data:`CHUNK` elements)."""
+        ue = self._element_u(x)
+        out = np.empty((len(ue), 8, 8), dtype=np.longdouble)
+        for s in range(0, len(ue), CHUNK):
+            out[s : s + CHUNK] = cable_hessian(ue[s : s + CHUNK], self.geom, mat, np.longdouble)
+        return out
 
     def product(self, hess: np.ndarray, v) -> np.ndarray:
         """``K v`` on the free unknowns, in longdouble, from the element Hessians (elastic part only: the dead
@@ -118,20 +119,54 @@ class RefinedStep:
         def solve(b) -> np.ndarray:
             return np.array(self.linsol.solve(K, ca.DM(np.asarray(b, dtype=float)))).ravel()
 
-        dx = solve(-r).astype(np.longdouble)
         hess = self.hessians(x, mat)
         rhs = -r.astype(np.longdouble)
         scale = float(np.max(np.abs(r))) or 1.0
-        hist = []
-        for _ in range(self.sweeps):
-            res = rhs - self.product(hess, dx)
-            rel = float(np.max(np.abs(res))) / scale
+        dx = solve(-r).astype(np.longdouble)  # the plain step: kept where its residual is small already
+        hist: list[float] = []
+        best, best_rel = dx, math.inf
+        for _ in range(OUTER):  # restarts, each on the residual in extended precision
+            c = solve(rhs - self.product(hess, dx))  # the preconditioned residual: about the step's error
+            rel = float(np.max(np.abs(c)) / (np.max(np.abs(np.asarray(dx, dtype=float))) or 1.0))
             hist.append(rel)
-            if rel < SWEEP_TOL or (len(hist) > 2 and rel > 0.5 * hist[-2]):
+            if rel < best_rel:
+                best, best_rel = dx, rel
+            if rel < SWEEP_TOL or _stagnant(hist):
                 break
-            dx = dx + solve(res)
+            dx = dx + _gmres(lambda v: solve(self.product(hess, v)), c, self.krylov)
         self.history.append(hist)
-        return r, np.asarray(dx, dtype=float)
+        return r, np.asarray(best, dtype=float)
+
+
+def _gmres(apply, b, m: int, tol: float = GMRES_TOL) -> np.ndarray:
+    """``e`` with ``A e ~ b`` by GMRES of at most ``m`` steps, for the left-preconditioned ``A = M^-1 K``
+    (``K`` applied in extended precision): its residual measures the error of the step, not the force."""
+    b = np.asarray(b, dtype=float)
+    beta = float(np.linalg.norm(b))
+    if beta == 0:
+        return np.zeros_like(b)
+    V = [b / beta]
+    H = np.zeros((m + 1, m))
+    y = np.zeros(0)
+    for j in range(m):
+        w = np.asarray(apply(V[j]), dtype=float)
+        for i in range(j + 1):  # modified Gram–Schmidt
+            H[i, j] = float(np.dot(V[i], w))
+            w = w - H[i, j] * V[i]
+        H[j + 1, j] = float(np.linalg.norm(w))
+        e1 = np.zeros(j + 2)
+        e1[0] = beta
+        y, *_ = np.linalg.lstsq(H[: j + 2, : j + 1], e1, rcond=None)
+        if float(np.linalg.norm(H[: j + 2, : j + 1] @ y - e1)) < tol * beta or H[j + 1, j] <= 1e-300 * beta:
+            break
+        V.append(w / H[j + 1, j])
+    return sum((yi * vi for yi, vi in zip(y, V, strict=False)), np.zeros_like(b))
+
+
+def _stagnant(hist: list[float]) -> bool:
+    if len(hist) <= STAGNANT:
+        return False
+    return min(hist[-STAGNANT:]) > 0.5 * min(hist[:-STAGNANT])
 
 
 def refined_step(model, call, floor: float):

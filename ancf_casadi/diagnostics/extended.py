@@ -96,3 +96,8 @@ def tangent_product(element_dofs: np.ndarray, hess: np.ndarray, v: np.ndarray, n
     """``K v`` from the element Hessians (n_el, 8, 8) without forming K, in the Hessians' dtype."""
     ve = np.asarray(v).astype(hess.dtype)[element_dofs]
     return assemble(element_dofs, np.einsum("ekl,el->ek", hess, ve), n_dofs)
+
+
+def cable_hessian(ue, geom, mat, dtype=np.longdouble) -> np.ndarray:
+    """The element Hessians (n_el, 8, 8) alone (:func:`cable_element`)."""
+    return cable_element(ue, geom, mat, dtype)[2]
