@@ -30,6 +30,7 @@ from .loads import Gravity, PointForce
 from .materials import Measure
 
 REFINE_FLOOR = 0.1  # the round-off estimate (E I / L^2) above which the step is refined
+REUSE_STEP = 1e-7  # extended Hessians are reused while the state stays this close (scaled) to theirs
 CHUNK = 4096  # elements per block of the extended-precision Hessians (bounds the temporaries' memory)
 # GMRES steps per restart (each to GMRES_TOL), restarts at most; stop when the step's residual (in extended
 # precision) is below SWEEP_TOL of the residual, or when STAGNANT restarts have not halved the best residual
@@ -74,6 +75,8 @@ class RefinedStep:
         self._residual, self._tangent = f.residual, f.tangent
         self.linsol = ca.Linsol("refine_ldl", "ldl", f.tangent.sparsity_out(0))
         self._symbolic = False
+        self.d = m.dofs.scales()[self.free]
+        self._cached: tuple[np.ndarray, list, np.ndarray] | None = None
 
     def _element_u(self, x) -> np.ndarray:
         u = self.u_fixed.astype(np.longdouble)
@@ -88,6 +91,21 @@ class RefinedStep:
         for s in range(0, len(ue), CHUNK):
             out[s : s + CHUNK] = cable_hessian(ue[s : s + CHUNK], self.geom, mat, np.longdouble)
         return out
+
+    def _hessians_near(self, x, mat) -> np.ndarray:
+        """The extended Hessians at ``x``, or those of an earlier call within :data:`REUSE_STEP` (scaled) of it:
+        the refinement then solves with a tangent that differs by about that much, which Newton's next step
+        absorbs."""
+        x = np.asarray(x, dtype=float)
+        near = (
+            self._cached is not None
+            and list(self._cached[1]) == list(mat)
+            and float(np.max(np.abs(x - self._cached[0]) / self.d, initial=0.0)) <= REUSE_STEP
+        )
+        if not near:
+            self._cached = (x.copy(), list(mat), self.hessians(x, mat))
+        assert self._cached is not None
+        return self._cached[2]
 
     def product(self, hess: np.ndarray, v) -> np.ndarray:
         """``K v`` on the free unknowns, in longdouble, from the element Hessians (elastic part only: the dead
@@ -119,7 +137,7 @@ class RefinedStep:
         def solve(b) -> np.ndarray:
             return np.array(self.linsol.solve(K, ca.DM(np.asarray(b, dtype=float)))).ravel()
 
-        hess = self.hessians(x, mat)
+        hess = self._hessians_near(x, mat)
         rhs = -r.astype(np.longdouble)
         scale = float(np.max(np.abs(r))) or 1.0
         dx = solve(-r).astype(np.longdouble)  # the plain step: kept where its residual is small already

@@ -56,17 +56,24 @@ def cable_element(ue, geom, mat, dtype=np.longdouble, hessian: bool = True, quad
     rx = ux.copy()
     rx[..., 0] += 1
     jj = _J.astype(dtype)
-    n2 = np.einsum("egi,egi->eg", rx, rx)
-    eps = (2 * ux[..., 0] + np.einsum("egi,egi->eg", ux, ux)) / 2  # (|r_x|^2 - 1) / 2 without cancellation
-    c = np.einsum("egi,ij,egj->eg", rx, jj, uxx)
-    kap = c / n2**1.5
+    n2 = (rx * rx).sum(axis=2)
+    eps = (2 * ux[..., 0] + (ux * ux).sum(axis=2)) / 2  # (|r_x|^2 - 1) / 2 without cancellation
+    c = rx[..., 0] * uxx[..., 1] - rx[..., 1] * uxx[..., 0]
+    inv = 1 / n2
+    p32 = inv / np.sqrt(n2)  # n2^-1.5, n2^-2.5, n2^-3.5 without pow
+    p52, p72 = p32 * inv, p32 * inv * inv
+    kap = c * p32
     ea, ei = young * height * width, young * height**3 * width / 12
     vol = length * wt  # the Gauss weights times the element length
     energy = ((ea * eps**2 + ei * kap**2) / 2 * vol).sum(axis=1)
-    deps = np.einsum("gik,egi->egk", b1, rx)  # d eps / du
+    # d eps / du and d c / du: the maps are Kronecker products [a_k I] and [b_k I], so the vectors are products
+    a, b = b1[:, 0, 0::2], b2[:, 0, 0::2]  # (n_points, 4): the scalar coefficients of the four shape functions
+    deps = (a[None, :, :, None] * rx[:, :, None, :]).reshape(len(ue), len(xi), 8)
+    j_uxx = np.stack([uxx[..., 1], -uxx[..., 0]], axis=-1)  # J r_xx
+    jt_rx = np.stack([-rx[..., 1], rx[..., 0]], axis=-1)  # J^T r_x
+    dc = (a[None, :, :, None] * j_uxx[:, :, None, :] + b[None, :, :, None] * jt_rx[:, :, None, :]).reshape(deps.shape)
     dn = 2 * deps
-    dc = np.einsum("gik,ij,egj->egk", b1, jj, uxx) + np.einsum("gjk,ij,egi->egk", b2, jj, rx)
-    dkap = dc / n2[..., None] ** 1.5 - 1.5 * (c / n2**2.5)[..., None] * dn
+    dkap = p32[..., None] * dc - 1.5 * (c * p52)[..., None] * dn
     grad = np.einsum("g,egk->ek", vol, ea * eps[..., None] * deps + ei * kap[..., None] * dkap)
     if not hessian:
         return energy, grad, None
@@ -74,14 +81,20 @@ def cable_element(ue, geom, mat, dtype=np.longdouble, hessian: bool = True, quad
     d2eps = np.einsum("gik,gil->gkl", b1, b1)  # per point, the same for all elements
     d2c = np.einsum("gik,ij,gjl->gkl", b1, jj, b2)
     d2c = d2c + np.swapaxes(d2c, 1, 2)
-    p52, p72 = n2**-2.5, n2**-3.5
     w_ei = vol * ei * kap
-    hess = np.einsum("eg,gkl->ekl", vol * ea * eps - 3 * w_ei * c * p52, d2eps)
-    hess += np.einsum("eg,gkl->ekl", w_ei * n2**-1.5, d2c)
-    hess += np.einsum("egk,egl->ekl", (vol * ea + 15 * w_ei * c * p72)[..., None] * deps, deps)
-    mixed = np.einsum("egk,egl->ekl", (-3 * w_ei * p52)[..., None] * dc, deps)
+    n_el, n_pt = eps.shape
+
+    def weighted(w, mats):  # sum_g w[e, g] mats[g]
+        return (w @ mats.reshape(n_pt, 64)).reshape(n_el, 8, 8)
+
+    def outer(a, b):  # sum_g a[e, g, :] b[e, g, :]^T
+        return np.matmul(np.swapaxes(a, 1, 2), b)
+
+    hess = weighted(vol * ea * eps - 3 * w_ei * c * p52, d2eps) + weighted(w_ei * p32, d2c)
+    hess += outer((vol * ea + 15 * w_ei * c * p72)[..., None] * deps, deps)
+    mixed = outer((-3 * w_ei * p52)[..., None] * dc, deps)
     hess += mixed + np.swapaxes(mixed, 1, 2)
-    hess += np.einsum("egk,egl->ekl", (vol * ei)[..., None] * dkap, dkap)
+    hess += outer((vol * ei)[..., None] * dkap, dkap)
     return energy, grad, hess
 
 
