@@ -89,10 +89,10 @@ def _chord_relative(field: PointField) -> PointField:
     (the position shape functions sum to one), formed from the chord ``p2 - p1`` (exact in floating point for
     neighbouring nodes) instead of sums of terms of size ``|p| / l_e^2`` that cancel to the curvature.
 
-    Measured on the slender cantilever (``benchmarks/bench_precision.py``): with the positions themselves, a
-    10^4-element mesh evaluates the element gradient to 8e-7 and the tangent on a smooth mode to 1e-6
-    (relative), which moves the Newton step by 4 % there and grows as ~n^3.7, so that Newton does not converge
-    beyond about 5 x 10^4 elements; from the chord, both are at the round-off of the chord."""
+    Measured on the slender cantilever (``benchmarks/bench_precision.py``, tests/test_precision_cable.py): on
+    10^4 elements at the deformed state the element gradient was off by up to 4e-4 of its largest entry with
+    the positions, 7e-8 from the chords; the Hessian entries 1e-13 and 1e-15.  (The Newton step's own loss,
+    the tangent's condition, is another matter: :mod:`ancf_casadi.refine`.)"""
     el = field.element
     dim = el.dim
     per_node = len(el.coordinates) * dim

@@ -6,7 +6,7 @@
 * :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings.
 """
 
-from .precision import MAX_FLOOR, WARN_FLOOR, check_precision, roundoff_estimate
+from .precision import MAX_FLOOR, MAX_FLOOR_REFINED, WARN_FLOOR, check_precision, roundoff_estimate
 from .sanity import DENSE_LIMIT, STRAIN_LIMIT, STRETCH_LIMIT, Sanity, assess, assess_state, max_strain, stability
 from .size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
 from .supports import SupportWarning, check_supports, free_rigid_motions, rigid_modes
@@ -14,6 +14,7 @@ from .supports import SupportWarning, check_supports, free_rigid_motions, rigid_
 __all__ = [
     "DENSE_LIMIT",
     "MAX_FLOOR",
+    "MAX_FLOOR_REFINED",
     "WARN_FLOOR",
     "STRAIN_LIMIT",
     "STRETCH_LIMIT",

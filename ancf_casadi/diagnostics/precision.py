@@ -11,15 +11,19 @@ node; it equals the IPOPT solver's ``roundoff_floor`` of the assembled tangent.
 
 A floor above the solver's tolerance does not make the solution wrong: it says that the residual cannot
 verify it.  Measured on the slender cantilever (L = 1, h = 0.01, P L^2 / EI = 0.06) with Newton on the LDL^T
-factorisation, the residual stays at about 1/80 of the estimate while the Newton step converges: the tip at
-10^4, 3 x 10^4 and 5 x 10^4 elements equals the converged tip of 10^3 elements (-1.999177942812e-2 m; the
-cubic cable has converged there) to 2e-11, 1e-9 and 2e-10, accepted on the step criterion
-(:class:`ancf_casadi.solvers.statics.Newton`).  What fails beyond is the Newton step itself: at 7 x 10^4
-(estimate 3.7) and 10^5 elements (11) the first step from the exact residual is right, the tangent at the
-deformed state is not, and Newton wanders off (tip -2.6e-2 m after six steps).  So above ``MAX_FLOOR`` a
-static solve is refused (``ValueError`` naming ``n_elements``); above ``WARN_FLOOR`` it warns that the
-result is accepted on the step, not on the residual.  (Sparse LU with pivoting, ``csparse``, gives up
-earlier: its step is noise at 3 x 10^4 elements.)
+factorisation, the residual stays at about 1/80 of the estimate while the Newton step converges (accepted on
+the step criterion, :class:`ancf_casadi.solvers.statics.Newton`).  What fails first is the Newton step
+(``benchmarks/bench_precision.py``): the tangent's condition grows as n^4 and, at the deformed state, the
+LDL^T step in double (second Newton step, tip component) is off by 2 % of itself at 10^4 elements, 30 % at
+2 x 10^4, 5 times its size at 5 x 10^4 and 90 times at 10^5 (against the step from the tangent in extended
+precision), so that plain Newton converges ever more slowly and wanders from
+7 x 10^4 elements on (estimate 3.7).  Where :mod:`ancf_casadi.refine` applies (the planar ``cable``, Newton
+on LDL^T) the step is refined against the tangent in extended precision and 10^5 elements (estimate 10.7)
+converge to the tip of 10^3 elements to 1e-11: the bound is then ``MAX_FLOOR_REFINED``, the largest measured
+mesh, not beyond; for every other element and solver it stays ``MAX_FLOOR``.  Above the bound a static solve
+is refused (``ValueError`` naming ``n_elements``); above ``WARN_FLOOR`` it warns that the result is accepted
+on the step, not on the residual.  (Sparse LU with pivoting, ``csparse``, gives up earlier: its step is noise
+at 3 x 10^4 elements.)
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ import numpy as np
 
 from .size import SizeWarning
 
-MAX_FLOOR = 100.0
+MAX_FLOOR = 1.5
+MAX_FLOOR_REFINED = 12.0  # 10^5 planar cables (estimate 10.7) measured; beyond, not
 WARN_FLOOR = 0.1
 
 
@@ -47,18 +52,30 @@ def roundoff_estimate(model) -> float:
     return float(2 * np.finfo(float).eps * rows.max())
 
 
-def check_precision(model) -> float:
+def refined(model, solver=None) -> bool:
+    """Whether the static solve of ``model`` by ``solver`` (``None``: not known yet) refines its Newton step in
+    extended precision (:mod:`ancf_casadi.refine`)."""
+    from ..refine import applies
+
+    if solver is not None and getattr(solver, "linear_solver", None) not in ("auto", "ldl"):
+        return False
+    return applies(model)
+
+
+def check_precision(model, solver=None) -> float:
     """Refuse (``ValueError`` naming ``n_elements``) a static model whose Newton step would be round-off; warn
     (:class:`SizeWarning`) where the residual's round-off exceeds loads of the order of ``WARN_FLOOR``, so the
-    result is accepted on the step.  Returns the estimate."""
+    result is accepted on the step.  The bound is ``MAX_FLOOR_REFINED`` where the step is refined (``solver``:
+    Newton on LDL^T, or not known), ``MAX_FLOOR`` otherwise.  Returns the estimate."""
     floor = roundoff_estimate(model)
+    bound = MAX_FLOOR_REFINED if refined(model, solver) else MAX_FLOOR
     what = (
         f"{model.beam.n_elements} {model.beam.element.name} elements leave a round-off of about {floor:.1e} "
         "E I / L^2 in the residual (it grows with the stiffest term of one element, E I / l_e^3 for cables)"
     )
-    if floor > MAX_FLOOR:
+    if floor > bound:
         raise ValueError(
-            f"n_elements: {what}; beyond {MAX_FLOOR:g} even the Newton step is round-off (beyond double "
+            f"n_elements: {what}; beyond {bound:g} even the Newton step is round-off (beyond double "
             "precision); use fewer or higher-order elements"
         )
     if floor > WARN_FLOOR:

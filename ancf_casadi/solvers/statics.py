@@ -276,7 +276,7 @@ def solve_static(
     if prepared is None:
         diagnostics.check_size(model, load_steps=steps)
         diagnostics.check_supports(model)
-        floor = diagnostics.check_precision(model)
+        floor = diagnostics.check_precision(model, solver)
         prepared = solver.prepare(model)
     else:
         floor = getattr(prepared, "floor", math.nan)
