@@ -34,7 +34,7 @@ REUSE_STEP = 1e-7  # extended Hessians are reused while the state stays this clo
 CHUNK = 4096  # elements per block of the extended-precision Hessians (bounds the temporaries' memory)
 # GMRES steps per restart (each to GMRES_TOL), restarts at most; stop when the step's residual (in extended
 # precision) is below SWEEP_TOL of the residual, or when STAGNANT restarts have not halved the best residual
-KRYLOV, OUTER, SWEEP_TOL, STAGNANT, GMRES_TOL = 15, 6, 1e-9, 1, 1e-6
+KRYLOV, OUTER, SWEEP_TOL, STAGNANT, GMRES_TOL = 15, 4, 1e-5, 1, 1e-5
 
 
 def applies(model) -> bool:
@@ -58,6 +58,7 @@ class RefinedStep:
 
     model: Any
     krylov: int = KRYLOV
+    hessian_precision: str = "double"  # or "extended": the independent evaluation in longdouble (slower)
     history: list = field(default_factory=list)  # per call: the relative residuals of the sweeps
 
     def __post_init__(self) -> None:
@@ -77,11 +78,28 @@ class RefinedStep:
         self._symbolic = False
         self.d = m.dofs.scales()[self.free]
         self._cached: tuple[np.ndarray, list, np.ndarray] | None = None
+        self._hess_double = None
 
     def _element_u(self, x) -> np.ndarray:
         u = self.u_fixed.astype(np.longdouble)
         u[self.free] += np.asarray(x, dtype=np.longdouble)
         return u[self.edofs]
+
+    def double_hessians(self, x, mat) -> np.ndarray:
+        """The element Hessians of the model's own kernel (compiled where the model is), in double."""
+        if self._hess_double is None:
+            from .assembly import _compiled_kernel
+            from .compiled import FastCall
+            from .preintegration import select_kernel
+
+            m = self.model
+            kernel = select_kernel(m.beam.element, m.material.law, measure=m.material.measure, integration=m.integration)
+            if m.compiled is not None:
+                kernel = _compiled_kernel(kernel, m.compiled).kernel
+            self._hess_double = FastCall(kernel.hessian.map(len(self.edofs), [False, True, True], [False]))
+        ue = np.asarray(self._element_u(x), dtype=float)
+        out = self._hess_double(ue.T, self.geom, mat)[0]
+        return out.reshape(len(ue), 8, 8).astype(np.longdouble)
 
     def hessians(self, x, mat) -> np.ndarray:
         """(n_el, 8, 8) element Hessians in longdouble at the free displacements ``x``
@@ -103,7 +121,8 @@ class RefinedStep:
             and float(np.max(np.abs(x - self._cached[0]) / self.d, initial=0.0)) <= REUSE_STEP
         )
         if not near:
-            self._cached = (x.copy(), list(mat), self.hessians(x, mat))
+            h = self.double_hessians(x, mat) if self.hessian_precision == "double" else self.hessians(x, mat)
+            self._cached = (x.copy(), list(mat), h)
         assert self._cached is not None
         return self._cached[2]
 
