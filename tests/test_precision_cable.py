@@ -15,7 +15,7 @@ from ancf_casadi.diagnostics import MAX_FLOOR, MAX_FLOOR_REFINED, check_precisio
 from ancf_casadi.diagnostics.extended import cable_element
 from ancf_casadi.elements.cable import CABLE
 from ancf_casadi.kernel import element_kernel
-from ancf_casadi.refine import RefinedStep, applies, refined_step
+from ancf_casadi.refine import SWEEP_TOL, RefinedStep, _gmres, applies, refined_step
 
 E, H, P = 2e11, 0.01, 10.0
 EI = E * H**4 / 12
@@ -97,20 +97,40 @@ def test_the_refined_step_applies_to_the_planar_cable_only():
     assert isinstance(refined_step(model, call, floor=1.0), RefinedStep)
 
 
-def test_the_refined_step_solves_the_extended_tangent():
-    """On 3000 elements at the state after the first Newton step: the refined step satisfies K dx = -R with K
-    applied in extended precision to 1e-9 of the step (preconditioned residual), and agrees with the plain
-    LDL^T step where that is accurate (here to 1e-6 of the step)."""
+def test_the_refined_step_keeps_an_accurate_plain_step():
+    """On 3000 elements at the state after the first Newton step the plain LDL^T step is accurate: its
+    preconditioned residual against the tangent applied in extended precision is below SWEEP_TOL (measured
+    1e-6), so it is returned as it is, and it agrees with the sparse LU's step to 1e-5 of the step (measured
+    2.5e-6: the LU's own error)."""
     model = cantilever(3000)
     step = RefinedStep(model)
-    x0 = np.zeros(model.n_free)
     args = (1.0, model.mat, 0.0, model.p_default)
-    _, dx0 = step(x0, *args)
-    r, dx = step(dx0, *args)
-    assert step.history[-1][-1] < 1e-9 or min(step.history[-1]) < 1e-9
-    plain = model.functions.newton_step(dx0, *args)[1]
-    plain = np.array(plain).ravel()
-    assert np.abs(plain - dx).max() < 1e-6 * np.abs(dx).max()
+    _, dx0 = step(np.zeros(model.n_free), *args)
+    _, dx = step(dx0, *args)
+    assert len(step.history[-1]) == 1 and step.history[-1][0] < SWEEP_TOL
+    lu = np.array(model.functions.newton_step(dx0, *args)[1]).ravel()
+    assert np.abs(lu - dx).max() < 1e-5 * np.abs(dx).max()
+
+
+def test_gmres_corrects_a_preconditioner_that_refinement_cannot():
+    """A preconditioner off by more than the system in two directions (iteration matrix I - M^-1 A with
+    eigenvalues -3 and -1.5): plain refinement diverges, GMRES on M^-1 A solves to 1e-10 in a few steps."""
+    rng = np.random.default_rng(3)
+    n = 60
+    Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    lam = np.logspace(0, 4, n)
+    A = (Q * lam) @ Q.T
+    gain = np.ones(n)
+    gain[:2] = [4.0, 2.5]  # M^-1 A = 4 and 2.5 in the two stiffest directions, 1 elsewhere
+    M_inv = (Q / (lam / gain)) @ Q.T
+    b = rng.normal(size=n)
+    exact = np.linalg.solve(A, b)
+    x = M_inv @ b
+    for _ in range(5):
+        x = x + M_inv @ (b - A @ x)
+    assert np.abs(x - exact).max() > np.abs(exact).max()  # refinement diverges
+    e = _gmres(lambda v: M_inv @ (A @ v), M_inv @ b, m=10, tol=1e-12)
+    assert np.abs(e - exact).max() < 1e-10 * np.abs(exact).max()
 
 
 def test_the_refusal_boundary_follows_the_refined_step():
