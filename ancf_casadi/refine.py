@@ -1,26 +1,33 @@
-"""The Newton step of long slender cable meshes, refined against the tangent in extended precision.
+"""The Newton step of long slender cable meshes, made accurate against a tangent applied in extended precision.
 
-The tangent of ``n`` cubic cable elements has a condition number growing as ``n^4`` (bending stiffness
-``E I / l_e^3`` against the smooth mode's ``E I / L^3``), and at the deformed state its entries, rounded to
-double, no longer keep the exact structure that makes the reference tangent solvable: measured on the slender
-cantilever (``benchmarks/bench_precision.py``), the LDL^T step at the state after the first Newton step is off
-by 5 times its own size at 5 x 10^4 elements, which lets Newton wander from 7 x 10^4 elements on.  The
-residual (formed from element chords, :mod:`ancf_casadi.energies`) stays accurate.  So the step ``K dx = -R``
-is refined: ``dx += K_d^-1 (-R - K dx)`` with the double factorisation ``K_d`` and the product ``K dx`` from
-the element Hessians evaluated and applied in ``longdouble`` (:mod:`ancf_casadi.diagnostics.extended`), each
-element's vector taken relative to its first node's translation (which the Hessian annihilates exactly).
+What loses double precision on the slender cantilever (``benchmarks/bench_precision.py``, comparing with an
+independent evaluation in ``longdouble``, :mod:`ancf_casadi.diagnostics.extended`): not the residual (from
+the element chords, :mod:`ancf_casadi.energies`, its error moves the tip by 1e-11 at 10^5 elements), but
+the Newton step.  The tangent's condition grows as ``n^4`` (``E I / l_e^3`` against the smooth mode's
+``E I / L^3``); its entries at the deformed state, each rounded to double, no longer keep the structure that
+made the reference tangent's LDL^T accurate, and the step's tip component is off by 2 % of itself at 10^4
+elements, 5 times its size at 5 x 10^4 and 90 times at 10^5.  Newton then converges ever more slowly and
+wanders from 7 x 10^4 elements on.
+
+Here the LDL^T factorisation in double ``M`` is kept as a preconditioner, and the step is corrected by GMRES
+on ``M^-1 K`` with ``K v`` formed element by element in ``longdouble`` from the element Hessians (each
+element's vector relative to its first node's translation, which the Hessian annihilates exactly, so that a
+smooth ``v`` does not cancel to the tiny smooth-mode force), until the preconditioned residual, a measure of
+the step's error, is below :data:`SWEEP_TOL` of the step.  Plain refinement (``dx += M^-1 (-R - K dx)``)
+is not enough: at 10^5 elements ``I - M^-1 K`` has eigenvalues beyond 1 and it diverges; GMRES corrects those
+few directions.  The Hessians are the model's own kernel in double (``hessian_precision="double"``, measured
+enough at 10^5 elements) or the independent evaluation in longdouble (``"extended"``, 10x slower).
 
 It applies to the planar ``cable`` on the straight reference with the Green measure, Gauss kernels, dead
 loads and no joints, and only where the mesh's round-off estimate exceeds :data:`REFINE_FLOOR` (below, the
-plain step converges and the refinement would only cost time).
+plain step converges as fast, and the refinement would only cost time).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
-
-import math
 
 import casadi as ca
 import numpy as np
@@ -32,9 +39,10 @@ from .materials import Measure
 REFINE_FLOOR = 0.1  # the round-off estimate (E I / L^2) above which the step is refined
 REUSE_STEP = 1e-7  # extended Hessians are reused while the state stays this close (scaled) to theirs
 CHUNK = 4096  # elements per block of the extended-precision Hessians (bounds the temporaries' memory)
-# GMRES steps per restart (each to GMRES_TOL), restarts at most; stop when the step's residual (in extended
-# precision) is below SWEEP_TOL of the residual, or when STAGNANT restarts have not halved the best residual
+# GMRES steps per restart (each to GMRES_TOL), restarts at most; stop when the preconditioned residual (K in
+# extended precision) is below SWEEP_TOL of the step, or when STAGNANT restarts have not halved the best one
 KRYLOV, OUTER, SWEEP_TOL, STAGNANT, GMRES_TOL = 15, 4, 1e-5, 1, 1e-5
+HESSIAN_PRECISIONS = ("double", "extended")
 
 
 def applies(model) -> bool:
@@ -59,7 +67,7 @@ class RefinedStep:
     model: Any
     krylov: int = KRYLOV
     hessian_precision: str = "double"  # or "extended": the independent evaluation in longdouble (slower)
-    history: list = field(default_factory=list)  # per call: the relative residuals of the sweeps
+    history: list = field(default_factory=list)  # per call: the preconditioned residual / step per restart
 
     def __post_init__(self) -> None:
         m = self.model
@@ -78,7 +86,11 @@ class RefinedStep:
         self._symbolic = False
         self.d = m.dofs.scales()[self.free]
         self._cached: tuple[np.ndarray, list, np.ndarray] | None = None
-        self._hess_double = None
+        self._hess_double: Any = None
+        if self.hessian_precision not in HESSIAN_PRECISIONS:
+            raise ValueError(
+                f"hessian_precision: must be one of {', '.join(HESSIAN_PRECISIONS)}, got {self.hessian_precision!r}"
+            )
 
     def _element_u(self, x) -> np.ndarray:
         u = self.u_fixed.astype(np.longdouble)
@@ -93,7 +105,8 @@ class RefinedStep:
             from .preintegration import select_kernel
 
             m = self.model
-            kernel = select_kernel(m.beam.element, m.material.law, measure=m.material.measure, integration=m.integration)
+            law, measure = m.material.law, m.material.measure
+            kernel = select_kernel(m.beam.element, law, measure=measure, integration=m.integration)
             if m.compiled is not None:
                 kernel = _compiled_kernel(kernel, m.compiled).kernel
             self._hess_double = FastCall(kernel.hessian.map(len(self.edofs), [False, True, True], [False]))
@@ -111,7 +124,7 @@ class RefinedStep:
         return out
 
     def _hessians_near(self, x, mat) -> np.ndarray:
-        """The extended Hessians at ``x``, or those of an earlier call within :data:`REUSE_STEP` (scaled) of it:
+        """The element Hessians at ``x``, or those of an earlier call within :data:`REUSE_STEP` (scaled) of it:
         the refinement then solves with a tangent that differs by about that much, which Newton's next step
         absorbs."""
         x = np.asarray(x, dtype=float)
@@ -158,7 +171,6 @@ class RefinedStep:
 
         hess = self._hessians_near(x, mat)
         rhs = -r.astype(np.longdouble)
-        scale = float(np.max(np.abs(r))) or 1.0
         dx = solve(-r).astype(np.longdouble)  # the plain step: kept where its residual is small already
         hist: list[float] = []
         best, best_rel = dx, math.inf
@@ -178,13 +190,13 @@ class RefinedStep:
 def _gmres(apply, b, m: int, tol: float = GMRES_TOL) -> np.ndarray:
     """``e`` with ``A e ~ b`` by GMRES of at most ``m`` steps, for the left-preconditioned ``A = M^-1 K``
     (``K`` applied in extended precision): its residual measures the error of the step, not the force."""
-    b = np.asarray(b, dtype=float)
+    b = np.asarray(b, dtype=np.float64)
     beta = float(np.linalg.norm(b))
     if beta == 0:
         return np.zeros_like(b)
     V = [b / beta]
     H = np.zeros((m + 1, m))
-    y = np.zeros(0)
+    y: np.ndarray = np.zeros(0)
     for j in range(m):
         w = np.asarray(apply(V[j]), dtype=float)
         for i in range(j + 1):  # modified Gram–Schmidt
@@ -197,7 +209,10 @@ def _gmres(apply, b, m: int, tol: float = GMRES_TOL) -> np.ndarray:
         if float(np.linalg.norm(H[: j + 2, : j + 1] @ y - e1)) < tol * beta or H[j + 1, j] <= 1e-300 * beta:
             break
         V.append(w / H[j + 1, j])
-    return sum((yi * vi for yi, vi in zip(y, V, strict=False)), np.zeros_like(b))
+    out = np.zeros_like(b)
+    for yi, vi in zip(y, V, strict=False):
+        out += yi * vi
+    return out
 
 
 def _stagnant(hist: list[float]) -> bool:

@@ -21,8 +21,8 @@ import numpy as np
 from ..assembly import STATIC_INPUTS
 from ..compiled import FastCall
 from ..model import Model
-from ..solution import SolveError, StaticSolution, Status, StepResult
 from ..refine import refined_step
+from ..solution import SolveError, StaticSolution, Status, StepResult
 from .ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
 
 __all__ = ["Ipopt", "Newton", "PreparedIpopt", "PreparedNewton", "Stepping", "roundoff_floor", "solve_static"]
