@@ -12,7 +12,9 @@ compared with an independent one in extended precision (numpy ``longdouble``,
 (c) the LDL^T step at that state against the step from the extended-precision residual and ``K v``
     (iterative refinement preconditioned by the double factorisation);
 and then ``--newton`` Newton iterations in double report the tip and the scaled residual per iteration.
-Run one size per process (RAM).
+Run one size per process (RAM).  ``--exudyn`` instead solves the same cantilever with Exudyn's ANCFCable2D
+(``benchmarks/_exudyn_scenes.py``; its relative tolerance there is 1e-4 from 10^4 elements on) and reports
+whether it converged, its time and tip.
 """
 
 from __future__ import annotations
@@ -192,13 +194,32 @@ def measure(n: int, newton: int) -> dict:
     return out
 
 
+def exudyn(n: int) -> dict:
+    """Exudyn's ANCFCable2D on the same cantilever: converged or not, solve time, tip."""
+    import exudyn as exu
+    from _exudyn_scenes import ExudynStatic
+
+    scene = ExudynStatic("cable", n)
+    t0 = time.perf_counter()
+    try:
+        ok = bool(exu.SolveStatic(scene.mbs, scene.settings))  # from the reference, as ExudynStatic.solve
+        error = ""
+    except Exception as exc:  # noqa: BLE001 - Exudyn raises its own errors for a failed static solve
+        ok, error = False, str(exc)[:300]
+    out = {"n_elements": n, "path": scene.path, "build_s": scene.build_s, "solve_s": time.perf_counter() - t0}
+    out.update(scene.report(), returned=ok, error=error)
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser()
     p.add_argument("--n", type=int, required=True)
     p.add_argument("--newton", type=int, default=6)
+    p.add_argument("--exudyn", action="store_true", help="solve with Exudyn's ANCFCable2D instead")
     p.add_argument("--out", type=Path)
     args = p.parse_args(argv)
-    res = measure(args.n, args.newton)
+    res = exudyn(args.n) if args.exudyn else measure(args.n, args.newton)
     text = json.dumps(res, indent=1)
     print(text)
     if args.out:
