@@ -201,11 +201,12 @@ def test_stepping_options_are_validated(name, value):
 # ---- IPOPT -----------------------------------------------------------------------------------------------
 def test_ipopt_stop_next_to_the_solution_is_accepted_on_the_residual():
     """A tolerance below the round-off floor (roundoff lowered on purpose) makes IPOPT run to max_iter
-    next to the solution; the result is accepted on the model's residual, with Newton's accuracy."""
+    next to the solution (or stop there on a search direction too small: which one depends on the round-off of
+    the kernel); the result is accepted on the model's residual, with Newton's accuracy."""
     model = cantilever(n=200)
     newton = ac.solve_static(model, ac.Newton())
     res = ac.Ipopt(tol=1e-16, roundoff=1e-12, max_iter=25).prepare(model).solve(np.zeros(model.n_free), 1.0)
-    assert "Maximum_Iterations_Exceeded" in res.detail
+    assert "Maximum_Iterations_Exceeded" in res.detail or "Search_Direction_Becomes_Too_Small" in res.detail
     assert res.status is ac.Status.CONVERGED
     np.testing.assert_allclose(res.x, newton.x, atol=1e-12)
 
