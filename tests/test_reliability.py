@@ -335,7 +335,9 @@ def test_single_threaded_blas_restores_the_thread_count():
 def test_a_mesh_beyond_double_precision_is_refused_before_solving():
     """10^5 slender cubic cables: the round-off of the scaled residual (about 11 E I / L^2 by the bound,
     0.15 measured) swamps the load (0.06): both solvers once ended on noise (tip -1.2e-4 m for -0.02 m)
-    after minutes.  Refused at once, naming n_elements; 10^4 elements (bound 1.1e-2) are accepted."""
+    after minutes.  Refused at once, naming n_elements, for the solvers that do not refine their step (IPOPT,
+    Newton on the sparse LU; Newton on LDL^T refines it and solves them: tests/test_precision_cable.py);
+    10^4 elements (bound 1.1e-2) are accepted."""
     from ancf_casadi.diagnostics import roundoff_estimate
     from ancf_casadi.solvers.ipopt import roundoff_floor
 
@@ -347,4 +349,6 @@ def test_a_mesh_beyond_double_precision_is_refused_before_solving():
     assert roundoff_estimate(small) == pytest.approx(roundoff_floor(small), rel=1e-2)  # interior rows
     assert roundoff_estimate(model(10_000)) == pytest.approx(1.07e-2, rel=0.02)
     with pytest.raises(ValueError, match=r"^n_elements: .*beyond double precision"):
-        ac.solve_static(model(100_000), ac.Newton())
+        ac.solve_static(model(100_000), ac.Newton(linear_solver="csparse"))
+    with pytest.raises(ValueError, match=r"^n_elements: .*beyond double precision"):
+        ac.solve_static(model(100_000), ac.Ipopt())
