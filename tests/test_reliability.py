@@ -201,11 +201,12 @@ def test_stepping_options_are_validated(name, value):
 # ---- IPOPT -----------------------------------------------------------------------------------------------
 def test_ipopt_stop_next_to_the_solution_is_accepted_on_the_residual():
     """A tolerance below the round-off floor (roundoff lowered on purpose) makes IPOPT run to max_iter
-    next to the solution; the result is accepted on the model's residual, with Newton's accuracy."""
+    next to the solution (or stop there on a search direction too small: which one depends on the round-off of
+    the kernel); the result is accepted on the model's residual, with Newton's accuracy."""
     model = cantilever(n=200)
     newton = ac.solve_static(model, ac.Newton())
     res = ac.Ipopt(tol=1e-16, roundoff=1e-12, max_iter=25).prepare(model).solve(np.zeros(model.n_free), 1.0)
-    assert "Maximum_Iterations_Exceeded" in res.detail
+    assert "Maximum_Iterations_Exceeded" in res.detail or "Search_Direction_Becomes_Too_Small" in res.detail
     assert res.status is ac.Status.CONVERGED
     np.testing.assert_allclose(res.x, newton.x, atol=1e-12)
 
@@ -334,7 +335,9 @@ def test_single_threaded_blas_restores_the_thread_count():
 def test_a_mesh_beyond_double_precision_is_refused_before_solving():
     """10^5 slender cubic cables: the round-off of the scaled residual (about 11 E I / L^2 by the bound,
     0.15 measured) swamps the load (0.06): both solvers once ended on noise (tip -1.2e-4 m for -0.02 m)
-    after minutes.  Refused at once, naming n_elements; 10^4 elements (bound 1.1e-2) are accepted."""
+    after minutes.  Refused at once, naming n_elements, for the solvers that do not refine their step (IPOPT,
+    Newton on the sparse LU; Newton on LDL^T refines it and solves them: tests/test_precision_cable.py);
+    10^4 elements (bound 1.1e-2) are accepted."""
     from ancf_casadi.diagnostics import roundoff_estimate
     from ancf_casadi.solvers.ipopt import roundoff_floor
 
@@ -346,4 +349,6 @@ def test_a_mesh_beyond_double_precision_is_refused_before_solving():
     assert roundoff_estimate(small) == pytest.approx(roundoff_floor(small), rel=1e-2)  # interior rows
     assert roundoff_estimate(model(10_000)) == pytest.approx(1.07e-2, rel=0.02)
     with pytest.raises(ValueError, match=r"^n_elements: .*beyond double precision"):
-        ac.solve_static(model(100_000), ac.Newton())
+        ac.solve_static(model(100_000), ac.Newton(linear_solver="csparse"))
+    with pytest.raises(ValueError, match=r"^n_elements: .*beyond double precision"):
+        ac.solve_static(model(100_000), ac.Ipopt())

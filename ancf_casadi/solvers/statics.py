@@ -21,6 +21,7 @@ import numpy as np
 from ..assembly import STATIC_INPUTS
 from ..compiled import FastCall
 from ..model import Model
+from ..refine import refined_step
 from ..solution import SolveError, StaticSolution, Status, StepResult
 from .ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
 
@@ -124,6 +125,8 @@ class PreparedNewton:
         except (AttributeError, ValueError, RuntimeError, IndexError):  # a model the one-element estimate cannot read
             self.floor = 0.0
         self._accept = max(self.options.tol, STEP_RESIDUAL_BOUND, self.floor)
+        if solver == "ldl":  # long slender cable meshes: the step refined in extended precision (ancf_casadi.refine)
+            self.step = refined_step(self.model, self.step, self.floor)
 
     def _norm(self, r) -> float:
         return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
@@ -291,7 +294,7 @@ def solve_static(
     if prepared is None:
         diagnostics.check_size(model, load_steps=steps)
         diagnostics.check_supports(model)
-        floor = diagnostics.check_precision(model)
+        floor = diagnostics.check_precision(model, solver)
         prepared = solver.prepare(model)
     else:
         floor = getattr(prepared, "floor", math.nan)
