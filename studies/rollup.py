@@ -1,8 +1,16 @@
 """Roll-up: the slender cantilever under a tip moment M = 2 pi k EI / L, k up to 1, so that the beam rolls
 into a full circle; tip path against the analytical circle (radius L / (2 pi k)) for every planar element.
 
-The moment is the conservative rotation potential on r_X, unwrapped along the beam (it stays correct
-past a rotation of pi).  ``error`` is the distance of the tip from the circle's, over L.
+The moment is a conservative rotation potential, unwrapped along the beam (it stays correct past a rotation
+of pi).  On an element with a cross-section (NE, NE-ANS, Pat-Sh, Om-Sh) it turns the tip *section* (the angle
+of r_Y, ``formulation="section"``): the end moment of a continuum.  Put on the centreline tangent r_X
+(``"rotation"``) it is a couple at a point, which a continuum does not carry: the last element shears into a
+kink that sharpens with the mesh (NE at k = 1: largest Green strain 0.046, 0.092, 0.190 with 80, 160, 320
+elements, against the bending strain 0.029), and NE with 640 elements stops at k = 0.7378, where the kink's
+strain (0.316) reaches St. Venant-Kirchhoff's compressive limit and the tangent turns singular (its second
+eigenvalue falls from 0.06 to 1.5e-3 within dk = 1e-5).  On the section the strain stays at 0.029 up to
+640 elements and the meshes converge.  A cable's section stays normal to r_X: its moment is on r_X.
+``error`` is the distance of the tip from the circle's, over L.
 """
 
 from __future__ import annotations
@@ -29,11 +37,19 @@ COLUMNS = ("element", "n_elements", "k", "tip_ux", "tip_uy", "tip_rotation", "re
 L, H, W, E, NU = 1.0, 0.01, 0.01, 2e11, 0.3
 
 
-def model(element: str, n: int) -> ac.Model:
+def formulation(element: str) -> str:
+    """The moment's formulation on ``element``: on the tip section where the element has one (the module
+    documentation says why), on r_X for a cable."""
+    return "section" if ac.get_element(element).has_section else "rotation"
+
+
+def model(element: str, n: int, moment: str | None = None) -> ac.Model:
+    """The roll-up beam with ``n`` elements; ``moment`` overrides the formulation of the tip moment."""
     beam = ac.Beam(element, L, H, W, n)
     EI = E * beam.second_moment
     mat = ac.plane_stress(E, NU, shear_factor=ac.paper_shear_factor(NU))
-    return ac.Model(beam, mat, [ac.Clamp(0.0, "paper")], [ac.PointMoment(L, 2 * math.pi * EI / L)])
+    tip = ac.PointMoment(L, 2 * math.pi * EI / L, formulation=moment or formulation(element))
+    return ac.Model(beam, mat, [ac.Clamp(0.0, "paper")], [tip])
 
 
 def roll(element: str, n: int, ks=KS) -> tuple[list[dict], list[np.ndarray], float]:
