@@ -58,7 +58,7 @@ import numpy as np
 from .constraints import Symmetry
 from .elements import get_element
 from .estimate import NOMINAL_ORDER, Estimate, asymptotic, richardson
-from .loads import Gravity, PointForce, PointMoment
+from .loads import Gravity, MomentFormulation, PointForce, PointMoment
 from .materials import Law, Material
 from .mesh import Beam
 from .model import Model
@@ -255,9 +255,21 @@ def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int
 
 
 def _with_element(template: Model, element: str, n: int) -> Model:
+    """``template`` meshed with ``n`` elements of ``element``; a moment on the section (``"section"``) becomes
+    one on r_X for an element without a section (a cable's section stays normal to r_X: the same turn)."""
     b = template.beam
+    el = get_element(element)
     threads = 2 if template.beam.dim == 3 else 1
-    return replace(template, beam=Beam(get_element(element), b.length, b.height, b.width, n), threads=threads)
+    loads = template.loads
+    if not el.has_section:
+        loads = tuple(_on_centreline(ld) for ld in loads)
+    return replace(template, beam=Beam(el, b.length, b.height, b.width, n), loads=loads, threads=threads)
+
+
+def _on_centreline(load):
+    if isinstance(load, PointMoment) and load.formulation is MomentFormulation.SECTION:
+        return replace(load, formulation=MomentFormulation.ROTATION)
+    return load
 
 
 def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats) -> Choice:

@@ -41,3 +41,11 @@ def test_the_rollup_moment_turns_the_section_and_leaves_no_kink_at_the_tip():
 def test_a_cable_in_the_rollup_takes_the_moment_on_r_x():
     assert rollup.model("cable5", 4).loads[0].formulation is ac.MomentFormulation.ROTATION
     assert rollup.model("ne_ans", 4).loads[0].formulation is ac.MomentFormulation.SECTION
+
+
+def test_the_selection_puts_a_section_moment_on_r_x_for_a_cable():
+    from ancf_casadi.selection import _with_element
+
+    template = rollup.model("ne", 4)
+    assert _with_element(template, "cable5", 4).loads[0].formulation is ac.MomentFormulation.ROTATION
+    assert _with_element(template, "ne_ans", 8).loads[0].formulation is ac.MomentFormulation.SECTION
