@@ -13,13 +13,13 @@ estimates refer to one physics, named in the choice (``Choice.physics``):
   - ``strain = C mean((h kappa)^2)`` over the length, ``kappa`` the cable's curvature (per element, from the
     turn of r_X between its nodes, of the cable's own solution): the section's finite bending strain, which
     the continuum's St. Venant–Kirchhoff law stiffens and the rod's curvature energy does not.  ``C = 1/4``
-    is measured on the roll-up (tip moment 2 pi EI / L, h/L = 0.01: mean (h kappa)^2 = 3.95e-3, the NE tip
-    with 320 elements, within 4.4e-5 of its limit, 9.8e-4 L from the Green rod's; pure bending, so phi does
-    not apply).
+    is measured on the roll-up (tip moment 2 pi EI / L, h/L = 0.01: mean (h kappa)^2 = 3.95e-3; the continuum's tip,
+    the moment on the section, 1.07e-3 L from the Green rod's, of which phi = 7.6e-5, which the
+    selection adds).
 
   Measured (converged meshes, ``studies/data/work_precision_references.csv``): Table 2 beam, the cable's
   tip 8.4e-5 relative from the continuum's, estimate 7.6e-5; Table 5 beam 18 %, estimate 19 %; elastica
-  P L^2/EI = 10, 1.08e-4, estimate 1.66e-4 (phi 7.6e-5 + strain 9.0e-5); roll-up 9.8e-4, estimate 1.07e-3.
+  P L^2/EI = 10, 1.08e-4, estimate 1.66e-4 (phi 7.6e-5 + strain 9.0e-5); roll-up 1.07e-3, estimate 1.07e-3.
 
 A cable's discretisation estimate also gets a *clamp layer* term, ``0.06 max|lambda - 1| / n`` (``lambda = |r_X|``
 at the free nodes, n elements): the clamp fixes r_X = e_X, so the root cannot stretch as the rod does (under

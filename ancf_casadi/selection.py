@@ -14,7 +14,7 @@ The rule:
    is a candidate only while ``phi`` is below the tolerance, and the strain and layer terms are added once a
    cable meets it.  Measured: 8.4e-5 relative on the
    slender Table 2 beam (estimate 7.6e-5), 18 % on the thick Table 5 beam (19 %), 1.1e-4 on the elastica
-   (1.7e-4), 9.8e-4 on the roll-up (1.07e-3).  ``section="rigid"`` asks for Euler–Bernoulli physics
+   (1.7e-4), 1.07e-3 on the roll-up (1.07e-3).  ``section="rigid"`` asks for Euler–Bernoulli physics
    (the rod in the material's strain measure: cables only, no model error), ``"deformable"`` excludes
    cables.
 3. **The mesh:** each family is refined from its coarsest useful mesh until the Richardson estimate

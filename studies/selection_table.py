@@ -8,8 +8,7 @@ and the ratio of their CPU times (process time, median of repeats for cheap runs
 The tests (``tests/test_selection.py``) run one row each; this prints them all.  Static CPU times are those
 of the work-precision study's runs (``work_precision.static_tip``: the scene's load steps); the sweeps extend
 the study's meshes to where the tolerances are met.  A sweep entry meets the tolerance when its distance from
-the reference plus the reference's own error is below it (on the roll-up against the continuum the reference
-is known to 1.3e-4 only: an entry within that of the tolerance is not resolved as meeting it).
+the reference plus the reference's own error is below it.
 """
 
 from __future__ import annotations

@@ -16,10 +16,9 @@ from the continuum is a model error, not a discretisation error (:mod:`ancf_casa
   kernels), extrapolated twice (orders 1, then 2): estimated error 2e-9 m, 1e-8 relative.
 * ``elastica``: the slender cantilever under P L^2/EI = 10 (Newton along 10 load steps); continuum: NE with
   320, 640, 1280 elements, extrapolated (1.3e-7 m).  CPU time of the path.
-* ``rollup``: the tip moment 2 pi EI / L (k = 1, 20 load steps); error over L.  Continuum: NE with 320
-  elements, not extrapolated; its error bound, 1.3e-4, is the distance to NE-ANS with 320 elements (the
-  NE meshes 80/160/320 are not in the asymptotic range, and NE with 640 elements stops at k = 0.7378 even
-  at the smallest load increment): continuum errors below ~1e-4 are not resolved on this scene.
+* ``rollup``: the tip moment 2 pi EI / L (k = 1, 20 load steps; on the section where the element has one,
+  :mod:`ancf_casadi_studies.rollup`); error over L.  Continuum: NE with 640, 1280, 2560 elements,
+  extrapolated with the observed order 2.03 (1e-7 m; NE-ANS 320/640/1280 extrapolated lies 1.7e-8 away).
 * ``pendulum``, ``cantilever_gravity``: NE with 10 elements, every integrator and step; reference: Radau IIA
   at a quarter of the smallest step (a converged fine run of the same mesh); error: the largest distance of
   the tip from the reference's over [0, t_end] (m), relative to the reference tip's largest displacement.
