@@ -18,7 +18,7 @@ from the continuum is a model error, not a discretisation error (:mod:`ancf_casa
   320, 640, 1280 elements, extrapolated (1.3e-7 m).  CPU time of the path.
 * ``rollup``: the tip moment 2 pi EI / L (k = 1, 20 load steps; on the section where the element has one,
   :mod:`ancf_casadi_studies.rollup`); error over L.  Continuum: NE with 640, 1280, 2560 elements,
-  extrapolated with the observed order 2.03 (1e-7 m; NE-ANS 320/640/1280 extrapolated lies 1.7e-8 away).
+  extrapolated with the observed order 2.03 (1e-7 m; NE-ANS 640/1280/2560 extrapolated lies 4.8e-9 away).
 * ``pendulum``, ``cantilever_gravity``: NE with 10 elements, every integrator and step; reference: Radau IIA
   at a quarter of the smallest step (a converged fine run of the same mesh); error: the largest distance of
   the tip from the reference's over [0, t_end] (m), relative to the reference tip's largest displacement.
