@@ -187,12 +187,16 @@ def ref_tip(scene: str, physics: str) -> np.ndarray:
     return np.array(wp.REFERENCES[(scene, physics)]["tip"])
 
 
-@pytest.mark.parametrize("scene", ["table2", "elastica"])
+@pytest.mark.parametrize("scene", ["table2", "elastica", "rollup"])
 def test_the_cables_model_error_with_the_strain_term_within_a_factor_3(scene):
-    """phi + C mean((h kappa)^2) against the Green rod's distance from the continuum (both converged)."""
-    from ancf_casadi_studies import elastica
+    """phi + C mean((h kappa)^2) against the Green rod's distance from the continuum (both converged; roll-up:
+    1.065e-3 against 1.068e-3)."""
+    from ancf_casadi_studies import elastica, rollup
 
-    model = build_model(CASES[CASE[scene]], "cable5", 8) if scene == "table2" else elastica.model("cable5", 8, 10.0)
+    if scene == "table2":
+        model = build_model(CASES[CASE[scene]], "cable5", 8)
+    else:
+        model = elastica.model("cable5", 8, 10.0) if scene == "elastica" else rollup.model("cable5", 8)
     estimate = shear_ratio(model) + static_strain_ratio(model)
     cont, rod = ref_tip(scene, "continuum"), ref_tip(scene, "green_rod")
     true = float(np.linalg.norm(rod - cont) / np.linalg.norm(cont))
