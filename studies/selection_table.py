@@ -42,7 +42,7 @@ SWEEPS: dict[tuple[str, str, float], dict[str, tuple[int, ...]]] = {
     ("rollup", "rod", 1e-3): CABLES_FOR_ROD,
     ("rollup", "rod", 1e-5): CABLES_FOR_ROD,
     ("rollup", "continuum", 1e-3): {"cable5": (4, 8), "ne": (80, 160, 240, 320), "ne_ans": (80, 120, 160, 240)},
-    ("rollup", "continuum", 1e-5): {"ne": (640, 960), "ne_ans": (640, 960, 1280)},
+    ("rollup", "continuum", 1e-5): {"ne": (480, 560, 640, 960), "ne_ans": (640, 960, 1280)},
 }  # fmt: skip
 DYNAMIC = ("pendulum", "cantilever_gravity")
 ROWS = tuple(SWEEPS) + tuple((s, "radau_iia", t) for s in DYNAMIC for t in (1e-3, 1e-5))

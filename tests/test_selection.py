@@ -239,21 +239,8 @@ def test_dynamic_choice_meets_the_tolerance_on_the_gravity_cantilever():
 # the element family each row must pick (the rule's point: a cable where the section stays rigid)
 FAMILY = {("elastica", "continuum", 1e-3): "cable", ("elastica", "continuum", 1e-5): "ne",
           ("table5", "continuum", 1e-3): "ne", ("table2", "continuum", 1e-5): "ne"}  # fmt: skip
-ROLLUP_1E5 = (
-    "not met: no continuum reference within 1e-6 m (NE 640 stops at k = 0.7378 even at the minimum load "
-    "increment, NE 80/160/320 are not in the asymptotic range), and the selection's NE meshes beyond 640 do "
-    "not reach the full load; see studies/data/work_precision_references.csv"
-)
-ROLLUP_1E3 = (
-    "undecided: the tolerance is met (NE 140: 7.3e-5 + the reference's 1.3e-4 < 9.98e-4) at 1.67x the CPU of NE "
-    "80, but the estimate (2.4e-4) is 3.3x the measured error, which the reference resolves only to 1.3e-4"
-)
-MISSES = {
-    ("rollup", "continuum", 1e-5): pytest.mark.xfail(run=False, reason=ROLLUP_1E5),
-    ("rollup", "continuum", 1e-3): pytest.mark.xfail(strict=False, reason=ROLLUP_1E3),
-}
 SLOW_ROWS = [
-    pytest.param(*r, id=f"{r[0]}-{r[1]}-{r[2]:g}", marks=[MISSES[r]] if r in MISSES else [])
+    pytest.param(*r, id=f"{r[0]}-{r[1]}-{r[2]:g}")
     for r in st.ROWS
     if r != ("table2", "continuum", 1e-3)  # that one runs by default, above
 ]  # fmt: skip
