@@ -67,7 +67,8 @@ def extrapolate(path: Path = MESHES_CSV) -> None:
             if trio[1] != 2 * trio[0] or trio[2] != 2 * trio[1]:
                 continue
             p, ext, corr = richardson3(trio, [tips[n] for n in trio])
-            print(f"  {trio}: order {p:.3f}, extrapolated ({float(ext[0])!r}, {float(ext[1])!r}), correction {corr:.2e}")
+            ux, uy = float(ext[0]), float(ext[1])
+            print(f"  {trio}: order {p:.3f}, extrapolated ({ux!r}, {uy!r}), correction {corr:.2e}")
 
 
 def main(argv=None) -> int:
