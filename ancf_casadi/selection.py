@@ -14,7 +14,7 @@ The rule:
    is a candidate only while ``phi`` is below the tolerance, and the strain and layer terms are added once a
    cable meets it.  Measured: 8.4e-5 relative on the
    slender Table 2 beam (estimate 7.6e-5), 18 % on the thick Table 5 beam (19 %), 1.1e-4 on the elastica
-   (1.7e-4), 9.8e-4 on the roll-up (1.07e-3).  ``section="rigid"`` asks for Euler–Bernoulli physics
+   (1.7e-4), 1.07e-3 on the roll-up (1.07e-3).  ``section="rigid"`` asks for Euler–Bernoulli physics
    (the rod in the material's strain measure: cables only, no model error), ``"deformable"`` excludes
    cables.
 3. **The mesh:** each family is refined from its coarsest useful mesh until the Richardson estimate
@@ -58,7 +58,7 @@ import numpy as np
 from .constraints import Symmetry
 from .elements import get_element
 from .estimate import NOMINAL_ORDER, Estimate, asymptotic, richardson
-from .loads import Gravity, PointForce, PointMoment
+from .loads import Gravity, MomentFormulation, PointForce, PointMoment
 from .materials import Law, Material
 from .mesh import Beam
 from .model import Model
@@ -255,9 +255,21 @@ def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int
 
 
 def _with_element(template: Model, element: str, n: int) -> Model:
+    """``template`` meshed with ``n`` elements of ``element``; a moment on the section (``"section"``) becomes
+    one on r_X for an element without a section (a cable's section stays normal to r_X: the same turn)."""
     b = template.beam
+    el = get_element(element)
     threads = 2 if template.beam.dim == 3 else 1
-    return replace(template, beam=Beam(get_element(element), b.length, b.height, b.width, n), threads=threads)
+    loads = template.loads
+    if not el.has_section:
+        loads = tuple(_on_centreline(ld) for ld in loads)
+    return replace(template, beam=Beam(el, b.length, b.height, b.width, n), loads=loads, threads=threads)
+
+
+def _on_centreline(load):
+    if isinstance(load, PointMoment) and load.formulation is MomentFormulation.SECTION:
+        return replace(load, formulation=MomentFormulation.ROTATION)
+    return load
 
 
 def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats) -> Choice:

@@ -187,12 +187,16 @@ def ref_tip(scene: str, physics: str) -> np.ndarray:
     return np.array(wp.REFERENCES[(scene, physics)]["tip"])
 
 
-@pytest.mark.parametrize("scene", ["table2", "elastica"])
+@pytest.mark.parametrize("scene", ["table2", "elastica", "rollup"])
 def test_the_cables_model_error_with_the_strain_term_within_a_factor_3(scene):
-    """phi + C mean((h kappa)^2) against the Green rod's distance from the continuum (both converged)."""
-    from ancf_casadi_studies import elastica
+    """phi + C mean((h kappa)^2) against the Green rod's distance from the continuum (both converged; roll-up:
+    1.065e-3 against 1.068e-3)."""
+    from ancf_casadi_studies import elastica, rollup
 
-    model = build_model(CASES[CASE[scene]], "cable5", 8) if scene == "table2" else elastica.model("cable5", 8, 10.0)
+    if scene == "table2":
+        model = build_model(CASES[CASE[scene]], "cable5", 8)
+    else:
+        model = elastica.model("cable5", 8, 10.0) if scene == "elastica" else rollup.model("cable5", 8)
     estimate = shear_ratio(model) + static_strain_ratio(model)
     cont, rod = ref_tip(scene, "continuum"), ref_tip(scene, "green_rod")
     true = float(np.linalg.norm(rod - cont) / np.linalg.norm(cont))
@@ -235,21 +239,8 @@ def test_dynamic_choice_meets_the_tolerance_on_the_gravity_cantilever():
 # the element family each row must pick (the rule's point: a cable where the section stays rigid)
 FAMILY = {("elastica", "continuum", 1e-3): "cable", ("elastica", "continuum", 1e-5): "ne",
           ("table5", "continuum", 1e-3): "ne", ("table2", "continuum", 1e-5): "ne"}  # fmt: skip
-ROLLUP_1E5 = (
-    "not met: no continuum reference within 1e-6 m (NE 640 stops at k = 0.7378 even at the minimum load "
-    "increment, NE 80/160/320 are not in the asymptotic range), and the selection's NE meshes beyond 640 do "
-    "not reach the full load; see studies/data/work_precision_references.csv"
-)
-ROLLUP_1E3 = (
-    "undecided: the tolerance is met (NE 140: 7.3e-5 + the reference's 1.3e-4 < 9.98e-4) at 1.67x the CPU of NE "
-    "80, but the estimate (2.4e-4) is 3.3x the measured error, which the reference resolves only to 1.3e-4"
-)
-MISSES = {
-    ("rollup", "continuum", 1e-5): pytest.mark.xfail(run=False, reason=ROLLUP_1E5),
-    ("rollup", "continuum", 1e-3): pytest.mark.xfail(strict=False, reason=ROLLUP_1E3),
-}
 SLOW_ROWS = [
-    pytest.param(*r, id=f"{r[0]}-{r[1]}-{r[2]:g}", marks=[MISSES[r]] if r in MISSES else [])
+    pytest.param(*r, id=f"{r[0]}-{r[1]}-{r[2]:g}")
     for r in st.ROWS
     if r != ("table2", "continuum", 1e-3)  # that one runs by default, above
 ]  # fmt: skip
