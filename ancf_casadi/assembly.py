@@ -140,15 +140,17 @@ def _compiled_kernel_once(kernel: Kernel, options: CompileOptions, *setting: obj
 # elements per map of the gradient and Hessian kernels
 MAP_CHUNK = 4096
 
-# a loads graph of more MX nodes than this (a moment's unwrapped angle over many elements) is differentiated as SX
-SX_LOAD_NODES = 100
+# a loads graph of more MX nodes than this is differentiated as SX: every loads graph that has any.  A small one
+# too: the MX tangent of a tip moment on 4 elements had 9109 nodes (40 as SX) and its step call cost 2.5x that of
+# 5 elements (where the former bound of 100 nodes switched to SX)
+SX_LOAD_NODES = 0
 
 
 def _loads(model: Model, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tuple[ca.MX, ca.MX, ca.MX]:
     """(work W, generalised load dW/dx + P^T Q, its Jacobian) of the model's loads at ``q = q(x, up)``.
 
-    A small loads graph is differentiated in MX.  A large one (the unwrapped angle of a tip moment visits every
-    node: 2000 MX nodes at 100 elements) is expanded to SX and differentiated there, in the coordinates q:
+    The loads graph (the unwrapped angle of a tip moment visits every node: 2000 MX nodes at 100 elements) is
+    expanded to SX and differentiated there, in the coordinates q:
     ``P^T dW/dq``, ``P^T (dW/dq)_q P``: its AD and its evaluation are then many times cheaper (in MX, 0.8 s to
     build the Functions of a 100-element model under a tip moment)."""
     qs = ca.MX.sym("q", model.dofs.n_dofs)
@@ -161,7 +163,7 @@ def _loads(model: Model, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tu
         except RuntimeError:  # an operation that has no SX form: stay in MX
             expanded = None
     if expanded is None:
-        work, force = _load_terms(model, q, t, p)  # on q itself: the graph of the small loads as it always was
+        work, force = _load_terms(model, q, t, p)  # on q itself: no loads, or an operation SX cannot express
         load_grad = ca.gradient(work, x) + P.T @ force
         return work, load_grad, ca.jacobian(load_grad, x)
     n = model.dofs.n_dofs

@@ -47,12 +47,13 @@ def test_tip_moment_loads_are_differentiated_as_sx_with_the_same_residual_and_ta
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
 
 
-def test_small_loads_keep_their_graph():
-    """Gravity and a root moment stay in MX as before, so the compiled dynamic steps keep their cache keys."""
-    from ancf_casadi_studies import spinup
+def test_small_loads_are_one_sx_call_too():
+    """A tip moment on 4 elements: its MX tangent had 9109 nodes and its step call cost 2.5x that of 5 elements,
+    where a bound of 100 MX nodes switched to SX; gravity and a root moment likewise are one SX call."""
+    from ancf_casadi_studies import rollup, spinup
 
-    m = spinup.build("ne", 4)
-    assert m.functions.tangent_up.n_nodes() > 39  # the loads' own MX nodes, not one SX call
+    assert rollup.model("cable5", 4).functions.tangent_up.n_nodes() < 100
+    assert spinup.build("ne", 4).functions.tangent_up.n_nodes() < 100
 
 
 @pytest.mark.parametrize("case", ["slender_force", "slender_moment"])
