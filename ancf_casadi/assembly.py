@@ -172,7 +172,8 @@ def _loads(model: Model, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tu
     g_s = ca.gradient(w_s, q_s) + f_s
     derivs = ca.Function("loads", [q_s, t_s, p_s], [w_s, g_s, ca.jacobian(g_s, q_s)])
     work, g, J = derivs(q, t, p)
-    return work, P.T @ g, P.T @ J @ P
+    # no loads, or loads that do no work (a follower force): the call gives a structural zero, W is dense
+    return ca.densify(work), P.T @ g, P.T @ J @ P
 
 
 def _load_terms(model: Model, q, t, p) -> tuple[ca.MX, ca.MX]:
