@@ -18,6 +18,14 @@ Measured in one run (shared, busy 2-core machine; seconds per solve, ratios to N
 
 IPOPT's tip agrees with Newton's to 2e-12 m at every size (tolerance given to IPOPT: 1.3e-8, 1.1e-5,
 1.1e-2; then the Newton polish).
+
+Measured again on the quiet machine (load average below 1), ``--sizes 1000 10000 --repeats 3 --before-max 0``:
+the ratio is larger where Newton has become faster (assembly by gathers, LDL^T).  With the polish on the sparse
+LU: 1000 elements 0.078 s / 0.235 s (3.01), 10^4 0.828 s / 3.49 s (4.22); with the polish on LDL^T (as
+Newton; the LU's polish was 0.75 s of the 10^4 solve): 0.063 s / 0.225 s (3.54), 0.790 s / 2.93 s (3.71).
+At 10^4, 7 IPOPT iterations: the Hessian of the Lagrangian 0.74 s (7 calls, 0.11 s each against 0.10 s for
+the model's tangent), gradients 0.30 s (9), objectives 0.16 s (13), IPOPT's own work (MUMPS) about 1.0 s,
+the polish 0.16 s.  IPOPT stays 3.5-3.7x behind our Newton: the bound of 3 is not met.
 """
 
 from __future__ import annotations

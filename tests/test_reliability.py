@@ -199,6 +199,27 @@ def test_stepping_options_are_validated(name, value):
 
 
 # ---- IPOPT -----------------------------------------------------------------------------------------------
+def test_ipopt_polishes_a_conservative_model_by_ldl_and_falls_back_to_the_lu():
+    """The polish's Newton steps factorise the symmetric tangent by LDL^T, as Newton does (the sparse LU was a
+    quarter of IPOPT's solve at 10^4 cable elements); where LDL^T gives no finite step, the LU takes over."""
+    model = cantilever(n=50)
+    newton = ac.solve_static(model, ac.Newton())
+    prepared = ac.Ipopt().prepare(model)
+    assert prepared.step.name() == "newton_step_ldl"
+    res = prepared.solve(np.zeros(model.n_free), 1.0)
+    assert res.status is ac.Status.CONVERGED
+    np.testing.assert_allclose(res.x, newton.x, atol=1e-12)
+
+    def no_pivot(*args):
+        r, dx = model.functions.newton_step(*args)
+        return r, np.full(model.n_free, np.nan)
+
+    prepared.step = no_pivot
+    x, norm, _ = prepared.polish(newton.x + 1e-6, 1.0)
+    assert prepared.step is model.functions.newton_step and norm > 0  # accepted (residual or step)
+    np.testing.assert_allclose(x, newton.x, atol=1e-12)
+
+
 def test_ipopt_stop_next_to_the_solution_is_accepted_on_the_residual():
     """A tolerance below the round-off floor (roundoff lowered on purpose) makes IPOPT run to max_iter
     next to the solution (or stop there on a search direction too small: which one depends on the round-off of

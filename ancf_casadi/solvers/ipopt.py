@@ -134,7 +134,12 @@ class PreparedIpopt:
         self.d, self.s = d, s
         self.floor = roundoff_floor(model)
         self.tol = max(options.tol, options.roundoff * self.floor)
-        self.step = f.newton_step
+        # the polish: LDL^T for the symmetric tangent of conservative loads, as Newton (the sparse LU, with its
+        # pivoting and symbolic analysis each call, was a quarter of IPOPT's solve at 10^4 cable elements); the
+        # LU where the loads are not conservative, and where LDL^T fails
+        from .statics import _step_function
+
+        self.step = _step_function(model, "ldl") if model.conservative else f.newton_step
         z = ca.MX.sym("z", model.n_free)
         p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
         lam, mat = p[0], p[1:]
@@ -175,15 +180,24 @@ class PreparedIpopt:
     def _norm(self, r) -> float:
         return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
 
+    def _newton_step(self, x: np.ndarray, lam: float):
+        """(R, dx) of one Newton step at x; the LU from here on where LDL^T fails (a zero pivot)."""
+        lu = self.model.functions.newton_step
+        r, dx = self.step(x, lam, self.model.mat, 0.0, self.model.p_default)
+        if self.step is not lu and not np.all(np.isfinite(np.asarray(dx))):
+            self.step = lu
+            r, dx = lu(x, lam, self.model.mat, 0.0, self.model.p_default)
+        return r, dx
+
     def polish(self, x: np.ndarray, lam: float) -> tuple[np.ndarray, float, float]:
         """At most ``polish`` Newton steps from x: (best x, its scaled residual, residual at x); the best x
         has a residual below ``tol`` or a Newton correction below ``xtol`` when its residual is reported
         as 0 < r, else the point of lowest residual with ``-r``."""
-        opt, mat = self.options, self.model.mat
+        opt = self.options
         best_x, best_norm, first = x, math.inf, math.inf
         for it in range(opt.polish + 1):
             try:
-                r, dx = self.step(x, lam, mat, 0.0, self.model.p_default)
+                r, dx = self._newton_step(x, lam)
             except RuntimeError:
                 break
             norm = self._norm(r)
