@@ -31,7 +31,13 @@ class _Blocks:
     """What both schemes share: the system, the supports at rest, the initial acceleration and the
     rootfinder options (the unknown scaled as in ``simulate``, so that its step tolerance is simulate's)."""
 
+    STEPPER: type  # the stepper class a scheme's blocks are written for
+    KIND = ""  # its name in the error message
+
     def __init__(self, system: System, newton_tol: float = 1e-10):
+        if not isinstance(system.stepper, self.STEPPER):
+            raise ValueError(f"integrator: expected {self.KIND}, got {system.integrator!r}")
+        self.stepper = system.stepper
         if system.model.moving_supports:
             raise ValueError("constraints: the optimal control needs supports that do not move")
         self.system, self.newton_tol = system, newton_tol
@@ -63,12 +69,12 @@ class _Blocks:
 class StepBlocks(_Blocks):
     """Step Functions of ``system`` (alpha family, supports at rest) with the parameter vector ``p``."""
 
+    STEPPER, KIND = AlphaStepper, "the alpha family"
+    stepper: AlphaStepper
+
     def __init__(self, system: System, newton_tol: float = 1e-10):
-        st = system.stepper
-        if not isinstance(st, AlphaStepper):
-            raise ValueError(f"integrator: expected the alpha family, got {system.integrator!r}")
         super().__init__(system, newton_tol)
-        self.stepper = st
+        st = self.stepper
         self.beta, self.gamma = st.coefficients[2], st.coefficients[3]
 
     def residual(self, x1, x0, v0, a0, f0, h, t1, p, mat):
@@ -111,12 +117,11 @@ class RadauBlocks(_Blocks):
     """Step Functions of ``system`` (Radau IIA, supports at rest): the unknowns are the three stage
     accelerations, scaled by the coordinates' scales over h^2 (simulate's Newton scale)."""
 
+    STEPPER, KIND = RadauStepper, "Radau IIA"
+    stepper: RadauStepper
+
     def __init__(self, system: System, newton_tol: float = 1e-10):
-        st = system.stepper
-        if not isinstance(st, RadauStepper):
-            raise ValueError(f"integrator: expected Radau IIA, got {system.integrator!r}")
         super().__init__(system, newton_tol)
-        self.stepper = st
         self._up3 = ca.repmat(self.up, 3, 1)
         self._ap3 = ca.DM.zeros(3 * system.n_fixed)
 
