@@ -41,7 +41,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _common import compiled  # noqa: E402
+
 import ancf_casadi as ac  # noqa: E402
+from ancf_casadi.compiled import CompileOptions  # noqa: E402
 
 
 def _model(n: int) -> ac.Model:
@@ -49,61 +52,69 @@ def _model(n: int) -> ac.Model:
     return ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)], [ac.PointForce(1.0, (0.0, -10.0))])
 
 
-def _timed(prepared, model, repeats: int):
-    times, res = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        res = prepared.solve(np.zeros(model.n_free), 1.0)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), res
+def _solve_s(prepared, model) -> tuple[float, object]:
+    t0 = time.perf_counter()
+    res = prepared.solve(np.zeros(model.n_free), 1.0)
+    return time.perf_counter() - t0, res
 
 
-def run(sizes=(100, 1000, 10000), repeats: int = 3, before_max: int = 1000) -> list[dict]:
+def run(sizes=(100, 1000, 10000), repeats: int = 3, before_max: int = 1000, paths=("interpreted",)) -> list[dict]:
     rows = []
     for n in sizes:
-        model = _model(n)
-        t0 = time.perf_counter()
-        model.functions  # noqa: B018
-        model_s = time.perf_counter() - t0
-        reps = repeats if n <= 1000 else 1
-        newton = ac.Newton().prepare(model)
-        newton_s, rn = _timed(newton, model, reps)
-        t0 = time.perf_counter()
-        ipopt = ac.Ipopt().prepare(model)
-        nlpsol_s = time.perf_counter() - t0
-        ipopt_s, ri = _timed(ipopt, model, reps)
-        row = {
-            "n_elements": n,
-            "model_build_s": model_s,
-            "nlpsol_build_s": nlpsol_s,
-            "newton_s": newton_s,
-            "newton_iterations": rn.iterations,
-            "ipopt_s": ipopt_s,
-            "ipopt_status": ri.status.value,
-            "ipopt_iterations": ri.iterations,
-            "ipopt_detail": ri.detail,
-            "ipopt_tol": ipopt.tol,
-            "ipopt_tip_vs_newton": float(np.max(np.abs(ri.x - rn.x))),
-            "ratio_ipopt_newton": ipopt_s / newton_s,
-        }
-        if n <= before_max:
-            # as before: tol = 1e-10 whatever the mesh, IPOPT's own verdict (the bare nlpsol call)
-            before = ac.Ipopt(roundoff=1e-300).prepare(model)
+        for path in paths:
+            model = _model(n)
+            if path == "compiled":
+                model = compiled(model, CompileOptions())
             t0 = time.perf_counter()
-            before.solver(x0=np.zeros(model.n_free), p=[1.0, *model.mat])
-            before_s = time.perf_counter() - t0
-            stats = before.solver.stats()
-            row.update(
-                {
-                    "ipopt_before_s": before_s,
-                    "ipopt_before_status": stats["return_status"],
-                    "ipopt_before_iterations": int(stats["iter_count"]),
-                    "ratio_before_newton": before_s / newton_s,
-                    "speedup_after_before": before_s / ipopt_s,
-                }
-            )
-        rows.append(row)
-        print(json.dumps(row), flush=True)
+            model.functions  # noqa: B018 - built (the kernels compiled or loaded) here, not in the solve
+            model_s = time.perf_counter() - t0
+            newton = ac.Newton().prepare(model)
+            t0 = time.perf_counter()
+            ipopt = ac.Ipopt().prepare(model)
+            nlpsol_s = time.perf_counter() - t0
+            tn, ti = [], []
+            rn = ri = None
+            for _ in range(repeats):  # interleaved: a burst of load hits both
+                t, rn = _solve_s(newton, model)
+                tn.append(t)
+                t, ri = _solve_s(ipopt, model)
+                ti.append(t)
+            assert rn is not None and ri is not None
+            newton_s, ipopt_s = statistics.median(tn), statistics.median(ti)
+            row = {
+                "n_elements": n,
+                "path": path,
+                "model_build_s": model_s,
+                "nlpsol_build_s": nlpsol_s,
+                "newton_s": newton_s,
+                "newton_iterations": rn.iterations,
+                "newton_status": rn.status.value,
+                "ipopt_s": ipopt_s,
+                "ipopt_status": ri.status.value,
+                "ipopt_iterations": ri.iterations,
+                "ipopt_detail": ri.detail,
+                "ipopt_tol": ipopt.tol,
+                "ipopt_tip_vs_newton": float(np.max(np.abs(ri.x - rn.x))),
+                "ratio_ipopt_newton": ipopt_s / newton_s,
+            }
+            if n <= before_max and path == "interpreted":
+                # as before: tol = 1e-10 whatever the mesh, IPOPT's own verdict (the bare nlpsol call)
+                before = ac.Ipopt(roundoff=1e-300).prepare(model)
+                t0 = time.perf_counter()
+                before.solver(x0=np.zeros(model.n_free), p=[1.0, *model.mat])
+                before_s = time.perf_counter() - t0
+                stats = before.solver.stats()
+                row.update(
+                    {
+                        "ipopt_before_s": before_s,
+                        "ipopt_before_status": stats["return_status"],
+                        "ipopt_before_iterations": int(stats["iter_count"]),
+                        "ratio_before_newton": before_s / newton_s,
+                        "speedup_after_before": before_s / ipopt_s,
+                    }
+                )
+            rows.append(row)
+            print(json.dumps(row), flush=True)
     return rows
 
 
@@ -112,15 +123,17 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", type=int, nargs="+", default=[100, 1000, 10000])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--before-max", type=int, default=1000)
+    p.add_argument("--paths", nargs="+", choices=("interpreted", "compiled"), default=["interpreted", "compiled"])
     p.add_argument("--out", type=Path, default=Path("ancf-out/benchmarks"))
     a = p.parse_args(argv)
-    rows = run(tuple(a.sizes), a.repeats, a.before_max)
+    rows = run(tuple(a.sizes), a.repeats, a.before_max, tuple(a.paths))
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "bench_ipopt.json").write_text(json.dumps(rows, indent=2))
-    print(f"{'n':>6} {'newton s':>9} {'ipopt s':>9} {'ratio':>6} {'before s':>9} {'before ratio':>12}")
+    print(f"{'n':>6} {'path':>12} {'newton s':>9} {'ipopt s':>9} {'ratio':>6} {'before s':>9} {'before ratio':>12}")
     for r in rows:
         before = f"{r['ipopt_before_s']:9.3f} {r['ratio_before_newton']:12.1f}" if "ipopt_before_s" in r else ""
-        print(f"{r['n_elements']:6d} {r['newton_s']:9.3f} {r['ipopt_s']:9.3f} {r['ratio_ipopt_newton']:6.2f} {before}")
+        times = f"{r['newton_s']:9.3f} {r['ipopt_s']:9.3f} {r['ratio_ipopt_newton']:6.2f}"
+        print(f"{r['n_elements']:6d} {r['path']:>12} {times} {before}")
     return 0
 
 

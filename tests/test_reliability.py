@@ -242,6 +242,26 @@ def test_ipopt_converges_with_default_settings_at_1000_elements():
     np.testing.assert_allclose(sol.tip()["position"], newton.tip()["position"], atol=1e-10)
 
 
+def test_ipopt_linear_solves_are_judged_against_the_round_off_floor():
+    """IPOPT's residual ratio |K dx - b| / (|dx| + |b|) is not relative to |K|: on 2000 cable elements the round-off
+    of the scaled tangent puts it near 1e-5, IPOPT's default bound for a singular system. With the defaults the
+    tangent was taken for singular and regularised (delta_w = 1e-4 at every iteration), MUMPS' pivot tolerance
+    raised after each "failed" refinement, and four second-order corrections (of an NLP without constraints) per
+    rejected step: 12 objective evaluations for 6 iterations. Now: no regularisation, one objective evaluation per
+    line-search trial, and the result is Newton's."""
+    model = cantilever(n=2000)
+    prepared = ac.Ipopt().prepare(model)
+    assert prepared.floor > 1e-5  # the regime: the floor is above IPOPT's default residual_ratio_singular
+    res = prepared.solve(np.zeros(model.n_free), 1.0)
+    stats = prepared.solver.stats()
+    assert res.status is ac.Status.CONVERGED and stats["success"]
+    assert max(stats["iterations"]["regularization_size"]) == 0.0
+    # the start, one trial per iteration and one backtrack (the first full step fails Armijo): no corrections
+    assert stats["n_call_nlp_f"] <= stats["iter_count"] + 2
+    newton = ac.solve_static(model, ac.Newton())
+    np.testing.assert_allclose(res.x, newton.x, atol=1e-10)
+
+
 @pytest.mark.slow
 def test_ipopt_converges_with_default_settings_at_10000_elements():
     model = cantilever(n=10_000)

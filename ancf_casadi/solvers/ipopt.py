@@ -74,7 +74,11 @@ class Ipopt:
     ``xtol`` (the residual is then at its round-off floor), or, failing that, when IPOPT converged or its
     point is already within ``max(tol, floor)``.  So a stop next to the solution
     (``Search_Direction_Becomes_Too_Small``, ``Maximum_Iterations_Exceeded`` at a tiny dual infeasibility)
-    counts as converged, and the result carries Newton's accuracy.  ``max_time`` bounds one solve in
+    counts as converged, and the result carries Newton's accuracy.  IPOPT's residual ratios of its linear
+    solves (``residual_ratio_max``, ``residual_ratio_singular``) are raised to the same floor: its ratio is not
+    relative to the norm of the tangent, so on long meshes its defaults took an accurate solve for a failed one
+    (refactorising with a larger pivot tolerance) or for a singular system (regularising it); no second-order
+    corrections (there are no constraints to correct).  ``max_time`` bounds one solve in
     seconds (IPOPT's ``max_wall_time``); ``record_history`` stores every IPOPT iterate.
     """
 
@@ -107,6 +111,10 @@ class Ipopt:
             )
         return PreparedIpopt(self, model)
 
+
+# IPOPT's defaults of the residual ratios of its linear solves, raised to the round-off floor of the mesh (times
+# SINGULAR_FLOOR for the singularity test)
+RESIDUAL_RATIO_MAX, RESIDUAL_RATIO_SINGULAR, SINGULAR_FLOOR = 1e-10, 1e-5, 1e3
 
 # IPOPT's result is accepted on a residual of the raised (round-off floor) tolerance only if that tolerance is
 # below this fraction of the residual at the step's start
@@ -165,6 +173,14 @@ class PreparedIpopt:
             "show_eval_warnings": False,  # a NaN in a trial point is a failed step, said by the status
             "ipopt.tol": self.tol,
             "ipopt.acceptable_iter": 0,
+            # IPOPT's residual ratio |K dx - b| / (|dx| + |b|) of a solve is not relative to |K|: the round-off of
+            # the scaled tangent puts it up to the floor (1e-6 at 1000 cable elements, 1e-3 at 10^4); below that
+            # the refinement "fails", IPOPT raises MUMPS' pivot tolerance and solves again, above 1e-5 it takes
+            # the tangent for singular and regularises it (slower convergence): 2.0 s -> 1.1 s at 10^4 elements
+            "ipopt.residual_ratio_max": max(RESIDUAL_RATIO_MAX, self.floor),
+            "ipopt.residual_ratio_singular": max(RESIDUAL_RATIO_SINGULAR, SINGULAR_FLOOR * self.floor),
+            # no constraints: a second-order correction has no constraint violation to correct, only solves again
+            "ipopt.max_soc": 0,
             "ipopt.max_iter": options.max_iter,
             "ipopt.max_wall_time": float(options.max_time),
             "ipopt.print_level": options.print_level,
@@ -242,13 +258,15 @@ class PreparedIpopt:
         )
         if near:
             xp, norm, first = self.polish(x, lam)
+
             # a residual at the round-off floor says something only if the floor is well below the residual
             # the step started from; else (10^5 cubic cables: floor 0.2, load 0.06 scaled) only a Newton
             # correction below xtol confirms the point
-            meaningful = self.tol <= RESIDUAL_CONTRAST * self._norm(
-                m.functions.residual(x0, lam, m.mat, 0.0, m.p_default)
-            )
-            if norm >= 0 or -norm <= self.options.tol or (meaningful and (-norm <= self.tol or success)):
+            def meaningful() -> bool:  # evaluated only where the polish did not confirm the point
+                r0 = m.functions.residual(x0, lam, m.mat, 0.0, m.p_default)
+                return self.tol <= RESIDUAL_CONTRAST * self._norm(r0)
+
+            if norm >= 0 or -norm <= self.options.tol or ((-norm <= self.tol or success) and meaningful()):
                 word = "" if success else ", accepted on the model's residual"
                 if norm < 0 and first <= -norm:
                     xp, norm = x, -first
