@@ -260,6 +260,39 @@ def test_ipopt_linear_solves_are_judged_against_the_round_off_floor():
     assert stats["n_call_nlp_f"] <= stats["iter_count"] + 2
     newton = ac.solve_static(model, ac.Newton())
     np.testing.assert_allclose(res.x, newton.x, atol=1e-10)
+    # IPOPT's own defaults, restored through ipopt_options: the regularisation and the corrections come back
+    before = ac.Ipopt(ipopt_options=IPOPT_LINEAR_SOLVE_DEFAULTS).prepare(model)
+    again = before.solve(np.zeros(model.n_free), 1.0)
+    stats = before.solver.stats()
+    assert again.status is ac.Status.CONVERGED
+    assert max(stats["iterations"]["regularization_size"]) > 0.0
+    assert stats["n_call_nlp_f"] > stats["iter_count"] + 2
+
+
+# IPOPT 3.14's documented defaults of the options the library sets from the round-off floor
+IPOPT_LINEAR_SOLVE_DEFAULTS = {"residual_ratio_max": 1e-10, "residual_ratio_singular": 1e-5, "max_soc": 4}
+
+
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        ([("tol", 1e-8)], "expected a mapping"),
+        ({"ipopt.tol": 1e-8}, "without the 'ipopt.' prefix"),
+        ({"tol": True}, "tol: expected a number or a string"),
+        ({"no_such_option": 1}, "IPOPT refuses"),
+        ({"max_soc": "four"}, "IPOPT refuses"),
+    ],
+)
+def test_ipopt_options_are_checked_before_any_solve(options, match):
+    with pytest.raises(ValueError, match=f"ipopt_options: .*{match}"):
+        ac.Ipopt(ipopt_options=options).prepare(cantilever())
+
+
+def test_ipopt_options_reach_ipopt():
+    model = cantilever(n=20)
+    prepared = ac.Ipopt(ipopt_options={"max_iter": 1}, polish=0).prepare(model)
+    res = prepared.solve(np.zeros(model.n_free), 1.0)
+    assert prepared.solver.stats()["iter_count"] == 1 and res.status is ac.Status.MAX_ITERATIONS
 
 
 @pytest.mark.slow

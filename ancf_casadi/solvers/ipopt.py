@@ -7,6 +7,7 @@ See :mod:`ancf_casadi.solvers.statics` for the scaling.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import casadi as ca
@@ -78,8 +79,10 @@ class Ipopt:
     solves (``residual_ratio_max``, ``residual_ratio_singular``) are raised to the same floor: its ratio is not
     relative to the norm of the tangent, so on long meshes its defaults took an accurate solve for a failed one
     (refactorising with a larger pivot tolerance) or for a singular system (regularising it); no second-order
-    corrections (there are no constraints to correct).  ``max_time`` bounds one solve in
-    seconds (IPOPT's ``max_wall_time``); ``record_history`` stores every IPOPT iterate.
+    corrections (there are no constraints to correct).  ``max_time`` bounds one solve in seconds (IPOPT's
+    ``max_wall_time``); ``record_history`` stores every IPOPT iterate.  ``ipopt_options`` are passed to IPOPT
+    as given, over the settings above (names without the ``ipopt.`` prefix, e.g. ``{"mu_strategy":
+    "adaptive"}``); IPOPT's refusal of one is a ``ValueError`` when the solver is prepared.
     """
 
     tol: float = 1e-10
@@ -91,8 +94,19 @@ class Ipopt:
     polish: int = 8
     xtol: float = 1e-10
     max_time: float = 300.0
+    ipopt_options: Mapping[str, int | float | str] | None = None
 
     def __post_init__(self) -> None:
+        if self.ipopt_options is not None:
+            if not isinstance(self.ipopt_options, Mapping):
+                raise ValueError(
+                    f"ipopt_options: expected a mapping of IPOPT option names to values, got {self.ipopt_options!r}"
+                )
+            for k, v in self.ipopt_options.items():
+                if not isinstance(k, str) or not k or k.startswith("ipopt."):
+                    raise ValueError(f"ipopt_options: option names are IPOPT's, without the 'ipopt.' prefix, got {k!r}")
+                if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                    raise ValueError(f"ipopt_options: {k}: expected a number or a string, got {v!r}")
         for name in ("tol", "roundoff", "xtol", "max_time"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
@@ -187,11 +201,19 @@ class PreparedIpopt:
             "ipopt.linear_solver": options.linear_solver,
             "ipopt.sb": "yes",
         }
+        for k, v in (options.ipopt_options or {}).items():
+            opts[f"ipopt.{k}"] = v
         self.recorder = None
         if options.record_history:
             self.recorder = _Recorder("ipopt_history", model.n_free, 4)
             opts["iteration_callback"] = self.recorder
-        self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)  # type: ignore[dict-item,arg-type]
+        try:
+            self.solver = ca.nlpsol("statics", "ipopt", {"x": z, "p": p, "f": obj}, opts)  # type: ignore[dict-item,arg-type]
+        except RuntimeError as exc:
+            if not options.ipopt_options:
+                raise
+            why = [ln.strip() for ln in str(exc).splitlines() if ln.strip()][-1]
+            raise ValueError(f"ipopt_options: IPOPT refuses {dict(options.ipopt_options)!r} ({why})") from exc
 
     def _norm(self, r) -> float:
         return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
