@@ -32,6 +32,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .blas import single_threaded
 from .diagnostics.extended import cable_hessian
 from .loads import Gravity, PointForce
 from .materials import Measure
@@ -81,9 +82,16 @@ class RefinedStep:
         )
         self.u_fixed = np.asarray(m.u_fixed, dtype=float)
         f = m.functions
-        self._residual, self._tangent = f.residual, f.tangent
-        self.linsol = ca.Linsol("refine_ldl", "ldl", f.tangent.sparsity_out(0))
-        self._symbolic = False
+        from .compiled import FastCall
+
+        # through casadi's buffers: a DM conversion costs about 0.1 us per value (at 10^5 elements 40 ms for a
+        # vector, 140 ms for the tangent), more than the LDL^T solve it feeds
+        self._residual, self._tangent = FastCall(f.residual), FastCall(f.tangent)
+        K, b = ca.MX.sym("K", f.tangent.sparsity_out(0)), ca.MX.sym("b", m.n_free)
+        self._solve = FastCall(ca.Function("refine_ldl", [K, b], [ca.solve(K, b, "ldl")]))
+        # the tangent is written straight into the solve's input: one copy of its nonzeros less
+        self._tangent.outputs[0] = self._solve.inputs[0]
+        self._tangent._buffer.set_res(0, memoryview(self._solve.inputs[0]))  # type: ignore[call-arg, arg-type]
         self.d = m.dofs.scales()[self.free]
         self._cached: tuple[np.ndarray, list, np.ndarray] | None = None
         self._hess_double: Any = None
@@ -159,15 +167,17 @@ class RefinedStep:
         return out[self.free]
 
     def __call__(self, x, lam, mat, t, p) -> tuple[np.ndarray, np.ndarray]:
-        r = np.array(self._residual(x, lam, mat, t, p)).ravel()
-        K = self._tangent(x, lam, mat, t, p)
-        if not self._symbolic:
-            self.linsol.sfact(K)
-            self._symbolic = True
-        self.linsol.nfact(K)
+        # one BLAS thread: the Krylov vectors' dot products woke a second thread that spun beside the work
+        # (10^5 elements: 12.3 s of CPU for 8.5 s wall, 8.6 s for the same wall single-threaded)
+        with single_threaded():
+            return self._step(x, lam, mat, t, p)
 
-        def solve(b) -> np.ndarray:
-            return np.array(self.linsol.solve(K, ca.DM(np.asarray(b, dtype=float)))).ravel()
+    def _step(self, x, lam, mat, t, p) -> tuple[np.ndarray, np.ndarray]:
+        r = self._residual(x, lam, mat, t, p)[0].copy()
+        knz = self._tangent(x, lam, mat, t, p)[0]  # the solve's input buffer: every solve reads it in place
+
+        def solve(b) -> np.ndarray:  # LDL^T of K (casadi's: refactorised per call, 25 ms at 10^5 elements)
+            return self._solve(knz, np.asarray(b, dtype=float))[0].copy()
 
         hess = self._hessians_near(x, mat)
         rhs = -r.astype(np.longdouble)

@@ -112,6 +112,38 @@ def test_the_refined_step_keeps_an_accurate_plain_step():
     assert np.abs(lu - dx).max() < 1e-5 * np.abs(dx).max()
 
 
+def test_the_refined_step_runs_on_one_blas_thread(monkeypatch):
+    """The Krylov vectors' dot products woke a second BLAS thread that spun beside the work: 12.3 s of CPU for
+    8.5 s wall at 10^5 elements, 8.6 s single-threaded for the same wall time."""
+    from ancf_casadi import blas, refine
+
+    setter, getter = blas._openblas()
+    if setter is None or getter is None:
+        pytest.skip("no OpenBLAS found to ask for its thread count")
+    counts: list[int] = []
+    gmres = refine._gmres
+
+    def counting(*args, **kwargs):
+        counts.append(int(getter()))
+        return gmres(*args, **kwargs)
+
+    monkeypatch.setattr(refine, "_gmres", counting)
+    before = int(getter())
+    setter(2)
+    try:
+        model = cantilever(3000)
+        step = RefinedStep(model)
+        args = (1.0, model.mat, 0.0, model.p_default)
+        step.krylov = 2
+        # GMRES runs where the plain step's preconditioned residual is above SWEEP_TOL: zero forces it here
+        monkeypatch.setattr(refine, "SWEEP_TOL", 0.0)
+        step(np.zeros(model.n_free), *args)
+        assert counts and set(counts) == {1}
+        assert int(getter()) == 2  # restored after the step
+    finally:
+        setter(before)
+
+
 def test_gmres_corrects_a_preconditioner_that_refinement_cannot():
     """A preconditioner off by more than the system in two directions (iteration matrix I - M^-1 A with
     eigenvalues -3 and -1.5): plain refinement diverges, GMRES on M^-1 A solves to 1e-10 in a few steps."""
