@@ -369,6 +369,13 @@ class FastCall:
         for i, r in enumerate(self.outputs):
             self._buffer.set_res(i, memoryview(r))  # type: ignore[call-arg, arg-type]
 
+    def write_output_into(self, i: int, array: np.ndarray) -> None:
+        """Result ``i`` written into ``array`` from now on (e.g. another FastCall's input, read there in place)."""
+        if array.dtype != np.float64 or array.shape != (self.function.nnz_out(i),) or not array.flags.c_contiguous:
+            raise ValueError(f"array: expected {self.function.nnz_out(i)} contiguous float64 values")
+        self.outputs[i] = array
+        self._buffer.set_res(i, memoryview(array))  # type: ignore[call-arg, arg-type]
+
     def __call__(self, *args) -> list[np.ndarray]:
         for buf, a in zip(self.inputs, args, strict=True):
             if a is not buf:  # an input written in place into ``inputs[i]`` is not copied

@@ -90,8 +90,7 @@ class RefinedStep:
         K, b = ca.MX.sym("K", f.tangent.sparsity_out(0)), ca.MX.sym("b", m.n_free)
         self._solve = FastCall(ca.Function("refine_ldl", [K, b], [ca.solve(K, b, "ldl")]))
         # the tangent is written straight into the solve's input: one copy of its nonzeros less
-        self._tangent.outputs[0] = self._solve.inputs[0]
-        self._tangent._buffer.set_res(0, memoryview(self._solve.inputs[0]))  # type: ignore[call-arg, arg-type]
+        self._tangent.write_output_into(0, self._solve.inputs[0])
         self.d = m.dofs.scales()[self.free]
         self._cached: tuple[np.ndarray, list, np.ndarray] | None = None
         self._hess_double: Any = None

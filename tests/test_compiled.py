@@ -176,6 +176,21 @@ def test_fast_call_matches_the_plain_call_and_reuses_its_buffers(cable_kernel):
         fast(u, GEOM)  # too few arguments
 
 
+def test_fast_call_writes_a_result_into_a_given_array(cable_kernel):
+    """The refined static step writes the tangent straight into its solve's input buffer."""
+    from ancf_casadi.compiled import FastCall
+
+    fast = FastCall(cable_kernel.gradient)
+    target = np.zeros(8)
+    fast.write_output_into(1, target)
+    u = 1e-2 * np.random.default_rng(5).standard_normal(8)
+    _, g = fast(u, GEOM, MAT)
+    assert g is target and _rel(target, cable_kernel.gradient(u, GEOM, MAT)[1]) < 1e-15
+    for bad in (np.zeros(7), np.zeros(8, dtype=np.float32), np.zeros(16)[::2]):
+        with pytest.raises(ValueError, match=r"^array: "):
+            fast.write_output_into(1, bad)
+
+
 @needs_cc
 def test_a_function_calling_a_loaded_library_is_not_compiled_again(compiled_cable, tmp_path):
     # its generated code would reference the library's symbols unlinked: the process died at the first call

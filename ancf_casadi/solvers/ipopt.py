@@ -190,7 +190,8 @@ class PreparedIpopt:
             # IPOPT's residual ratio |K dx - b| / (|dx| + |b|) of a solve is not relative to |K|: the round-off of
             # the scaled tangent puts it up to the floor (1e-6 at 1000 cable elements, 1e-3 at 10^4); below that
             # the refinement "fails", IPOPT raises MUMPS' pivot tolerance and solves again, above 1e-5 it takes
-            # the tangent for singular and regularises it (slower convergence): 2.0 s -> 1.1 s at 10^4 elements
+            # the tangent for singular and regularises it (slower convergence).  At 10^4 elements a solve took
+            # 2.29 s -> 1.73 s interpreted, 1.38 s -> 0.65 s compiled (benchmarks/bench_ipopt.py)
             "ipopt.residual_ratio_max": max(RESIDUAL_RATIO_MAX, self.floor),
             "ipopt.residual_ratio_singular": max(RESIDUAL_RATIO_SINGULAR, SINGULAR_FLOOR * self.floor),
             # no constraints: a second-order correction has no constraint violation to correct, only solves again
