@@ -59,15 +59,12 @@ from _common import compiled  # noqa: E402
 
 import ancf_casadi as ac  # noqa: E402
 from ancf_casadi.compiled import CompileOptions  # noqa: E402
+from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS  # noqa: E402
 
 
 def _model(n: int) -> ac.Model:
     beam = ac.Beam("cable", 1.0, 0.01, 0.01, n)
     return ac.Model(beam, ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)], [ac.PointForce(1.0, (0.0, -10.0))])
-
-
-# IPOPT 3.14's defaults of the options ``Ipopt`` sets from the round-off floor (its linear solves' residual ratios)
-IPOPT_LINEAR_SOLVE_DEFAULTS = {"residual_ratio_max": 1e-10, "residual_ratio_singular": 1e-5, "max_soc": 4}
 
 
 def _solve_s(prepared, model) -> tuple[float, object]:
@@ -118,8 +115,6 @@ def run(sizes=(100, 1000, 10000), repeats: int = 3, before_max: int = 1000, path
                 "ipopt_tol": ipopt.tol,
                 "ipopt_tip_vs_newton": float(np.max(np.abs(ri.x - rn.x))),
                 "ratio_ipopt_newton": ipopt_s / newton_s,
-            }
-            row_linear = {
                 "ipopt_linear_defaults_s": statistics.median(tl),
                 "ipopt_linear_defaults_iterations": rl.iterations,
                 "ipopt_linear_defaults_regularised": max(linear.solver.stats()["iterations"]["regularization_size"])
@@ -142,7 +137,6 @@ def run(sizes=(100, 1000, 10000), repeats: int = 3, before_max: int = 1000, path
                         "speedup_after_before": before_s / ipopt_s,
                     }
                 )
-            row.update(row_linear)
             rows.append(row)
             print(json.dumps(row), flush=True)
     return rows

@@ -15,6 +15,7 @@ import ancf_casadi as ac
 from ancf_casadi import diagnostics
 from ancf_casadi.diagnostics import sanity, size
 from ancf_casadi.solution import StepResult
+from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS
 
 E, NU, H = 2e11, 0.3, 0.01
 
@@ -267,10 +268,6 @@ def test_ipopt_linear_solves_are_judged_against_the_round_off_floor():
     assert again.status is ac.Status.CONVERGED
     assert max(stats["iterations"]["regularization_size"]) > 0.0
     assert stats["n_call_nlp_f"] > stats["iter_count"] + 2
-
-
-# IPOPT 3.14's documented defaults of the options the library sets from the round-off floor
-IPOPT_LINEAR_SOLVE_DEFAULTS = {"residual_ratio_max": 1e-10, "residual_ratio_singular": 1e-5, "max_soc": 4}
 
 
 @pytest.mark.parametrize(

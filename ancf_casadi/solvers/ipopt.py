@@ -126,9 +126,11 @@ class Ipopt:
         return PreparedIpopt(self, model)
 
 
-# IPOPT's defaults of the residual ratios of its linear solves, raised to the round-off floor of the mesh (times
-# SINGULAR_FLOOR for the singularity test)
-RESIDUAL_RATIO_MAX, RESIDUAL_RATIO_SINGULAR, SINGULAR_FLOOR = 1e-10, 1e-5, 1e3
+# IPOPT 3.14's own defaults of the options set here for its linear solves (``Ipopt(ipopt_options=...)`` restores
+# them); the residual ratios are raised to the round-off floor of the mesh (times SINGULAR_FLOOR for the
+# singularity test)
+IPOPT_LINEAR_SOLVE_DEFAULTS = {"residual_ratio_max": 1e-10, "residual_ratio_singular": 1e-5, "max_soc": 4}
+SINGULAR_FLOOR = 1e3
 
 # IPOPT's result is accepted on a residual of the raised (round-off floor) tolerance only if that tolerance is
 # below this fraction of the residual at the step's start
@@ -192,8 +194,10 @@ class PreparedIpopt:
             # the refinement "fails", IPOPT raises MUMPS' pivot tolerance and solves again, above 1e-5 it takes
             # the tangent for singular and regularises it (slower convergence).  At 10^4 elements a solve took
             # 2.29 s -> 1.73 s interpreted, 1.38 s -> 0.65 s compiled (benchmarks/bench_ipopt.py)
-            "ipopt.residual_ratio_max": max(RESIDUAL_RATIO_MAX, self.floor),
-            "ipopt.residual_ratio_singular": max(RESIDUAL_RATIO_SINGULAR, SINGULAR_FLOOR * self.floor),
+            "ipopt.residual_ratio_max": max(IPOPT_LINEAR_SOLVE_DEFAULTS["residual_ratio_max"], self.floor),
+            "ipopt.residual_ratio_singular": max(
+                IPOPT_LINEAR_SOLVE_DEFAULTS["residual_ratio_singular"], SINGULAR_FLOOR * self.floor
+            ),
             # no constraints: a second-order correction has no constraint violation to correct, only solves again
             "ipopt.max_soc": 0,
             "ipopt.max_iter": options.max_iter,
