@@ -76,7 +76,7 @@ def assumed_strain(*rules: AssumedStrain) -> Density:
         for rule in rules:
             k = names.index(rule.component)
             samples = [voigt_strain(field.displacement_gradient(xi=s))[k] for s in rule.stations]
-            comps[k] = sum(b * s for b, s in zip(_lagrange(rule.stations, field.xi), samples, strict=True))
+            comps[k] = sum((b * s for b, s in zip(_lagrange(rule.stations, field.xi), samples, strict=True)), ca.SX(0))
         e = ca.vertcat(*comps)
         return 0.5 * ca.dot(e, elasticity_matrix(law, mat) @ e)
 
