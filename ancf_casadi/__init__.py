@@ -10,23 +10,44 @@ Build a beam, support it, load it, solve::
     sol.tip()["displacement"]
 """
 
-from . import analytic, results
-from .assembly import ModelFunctions
-from .constraints import SUPPORTS, Clamp, ClampPreset, Pin, Prescribed, RotatingClamp, SpinUpHistory, Support, Symmetry
-from .context import AssemblyContext
-from .elements import ELEMENTS, Element, get_element
-from .geometry import Arc, Curve, Straight
-from .hub import HubInertia
-from .kernel import element_kernel
-from .loads import LOADS, FollowerForce, Gravity, History, Load, LoadTerms, MomentFormulation, PointForce, PointMoment
-from .materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
-from .mesh import Beam
-from .model import Model
-from .scene import SceneError, load_scene
-from .selection import choose_model
-from .solution import SolveError, StaticSolution, Status
-from .solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
-from .solvers.dynamics import (
+from ancf_casadi import analytic, results
+from ancf_casadi.app.scene import SceneError, load_scene
+from ancf_casadi.assembly.functions import ModelFunctions
+from ancf_casadi.elements import ELEMENTS, Element, get_element
+from ancf_casadi.kernels.kernel import element_kernel
+from ancf_casadi.kernels.materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
+from ancf_casadi.model.constraints import (
+    SUPPORTS,
+    Clamp,
+    ClampPreset,
+    Pin,
+    Prescribed,
+    RotatingClamp,
+    SpinUpHistory,
+    Support,
+    Symmetry,
+)
+from ancf_casadi.model.context import AssemblyContext
+from ancf_casadi.model.geometry import Arc, Curve, Straight
+from ancf_casadi.model.hub import HubInertia
+from ancf_casadi.model.loads import (
+    LOADS,
+    FollowerForce,
+    Gravity,
+    History,
+    Load,
+    LoadTerms,
+    MomentFormulation,
+    PointForce,
+    PointMoment,
+)
+from ancf_casadi.model.mesh import Beam
+from ancf_casadi.model.model import Model
+from ancf_casadi.model.structure import Joint, Member, Structure
+from ancf_casadi.results.solution import SolveError, StaticSolution, Status
+from ancf_casadi.selection.models import choose_model
+from ancf_casadi.solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
+from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
     RK4,
@@ -39,8 +60,7 @@ from .solvers.dynamics import (
     highest_frequency,
     simulate,
 )
-from .solvers.statics import Ipopt, Newton, Stepping, solve_static
-from .structure import Joint, Member, Structure
+from ancf_casadi.solvers.statics import Ipopt, Newton, Stepping, solve_static
 
 __version__ = "0.1.0"
 

@@ -18,10 +18,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 # the benchmarks choose the path of every model themselves: the studies' builders start interpreted here
 os.environ.setdefault("ANCF_CASADI_STUDIES_COMPILE", "0")
 
-import ancf_casadi as ac  # noqa: E402
-from ancf_casadi.compiled import CompiledKernel, CompileOptions, compile_kernel  # noqa: E402
-from ancf_casadi.kernel import element_kernel  # noqa: E402
-from ancf_casadi.solvers.dynamics import GeneralizedAlpha  # noqa: E402
+import ancf_casadi as ac
+from ancf_casadi.kernels.compiled import CompiledKernel, CompileOptions, compile_kernel
+from ancf_casadi.kernels.kernel import element_kernel
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha
 
 
 def per_call(fn: Callable[[], object], min_s: float = 0.1, max_calls: int = 100000) -> float:

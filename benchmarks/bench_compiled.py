@@ -28,8 +28,8 @@ import numpy as np
 from _common import KernelOnlyAlpha, compiled, compiled_kernel_of, interleaved, law_of, per_call
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, compile_kernel, path_of
-from ancf_casadi.kernel import element_kernel
+from ancf_casadi.kernels.compiled import CompileOptions, FastCall, compile_function, compile_kernel, path_of
+from ancf_casadi.kernels.kernel import element_kernel
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, NewtonFunctions, System
 from ancf_casadi.solvers.dynamics.alpha import step_graph
 from ancf_casadi_studies import pendulum

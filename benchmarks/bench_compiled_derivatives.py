@@ -9,7 +9,7 @@ For the element gradient kernel ``gU`` (``(u, geom, mat) -> (U, grad)``) this co
   fwd_adj   ``gU`` with ``fwd1_gU`` and ``adj1_gU`` generated into the same library (first order only: their own
             derivatives are not there);
   jac       ``gU`` with ``jac_gU`` (all blocks of its Jacobian) in the library (first order only);
-  wrapper   ``gU`` alone, loaded, mapped and wrapped by :func:`ancf_casadi.compiled.mapped_with_derivatives`
+  wrapper   ``gU`` alone, loaded, mapped and wrapped by :func:`ancf_casadi.kernels.compiled.mapped_with_derivatives`
             (what a compiled model uses): the interpreted kernel's Jacobian declared as the wrapper's (all
             orders; no extra compile; the Jacobian's SX graph built once per process).
 Measured: compile seconds (fresh cache folder each, the run's flags), the wrapper's build seconds (first
@@ -30,8 +30,8 @@ import numpy as np
 from _common import interleaved, law_of, per_call
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions, compile_functions, mapped_with_derivatives
-from ancf_casadi.kernel import element_kernel
+from ancf_casadi.kernels.compiled import CompileOptions, compile_functions, mapped_with_derivatives
+from ancf_casadi.kernels.kernel import element_kernel
 
 GEOM, MAT = np.array([0.1, 0.01, 0.01]), np.array([2e11, 0.3, 1.0])
 N_MAPPED = 1000

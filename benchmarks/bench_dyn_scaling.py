@@ -27,7 +27,7 @@ import numpy as np
 from _common import compiled, per_call
 from _exudyn_scenes import PL, ExudynPendulum, exu
 
-from ancf_casadi.compiled import CompileOptions
+from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
 from ancf_casadi.solvers.dynamics.chunked import CHUNK_STEPS
 from ancf_casadi_studies import pendulum
@@ -87,7 +87,7 @@ def parts(n: int, options: CompileOptions) -> dict:
     """Microseconds per call of what a chunk's Newton iteration is made of, each compiled alone (-O level of
     ``options``) and called through buffers at a state of the run: the step residual, the step Jacobian (on
     its symmetric sparsity), the factorisation the chunk uses for that size and one solve with it."""
-    from ancf_casadi.compiled import FastCall, compile_function
+    from ancf_casadi.kernels.compiled import FastCall, compile_function
     from ancf_casadi.solvers.dynamics.alpha import step_graph
     from ancf_casadi.solvers.dynamics.chunk_graph import _factor_functions
 

@@ -21,7 +21,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate  # noqa: E402
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
 from ancf_casadi_studies import pendulum  # noqa: E402
 
 

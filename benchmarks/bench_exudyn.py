@@ -36,7 +36,7 @@ from _exudyn_scenes import EI, PL, ExudynPendulum, ExudynStatic, exu
 
 import ancf_casadi as ac
 from ancf_casadi.analytic import cantilever_elastica
-from ancf_casadi.compiled import CompileOptions, path_of
+from ancf_casadi.kernels.compiled import CompileOptions, path_of
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
 from ancf_casadi.solvers.dynamics.chunked import CHUNK_STEPS
 from ancf_casadi_studies import pendulum

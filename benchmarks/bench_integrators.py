@@ -31,8 +31,8 @@ sys.path.insert(0, str(ROOT))
 
 from _common import compiled  # noqa: E402
 
-from ancf_casadi.compiled import CompileOptions  # noqa: E402
-from ancf_casadi.solvers import dynamics  # noqa: E402
+from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.solvers import dynamics
 from ancf_casadi_studies import pendulum  # noqa: E402
 
 

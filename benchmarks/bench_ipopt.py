@@ -57,9 +57,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _common import compiled  # noqa: E402
 
-import ancf_casadi as ac  # noqa: E402
-from ancf_casadi.compiled import CompileOptions  # noqa: E402
-from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS  # noqa: E402
+import ancf_casadi as ac
+from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS
 
 
 def _model(n: int) -> ac.Model:

@@ -25,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 
-from ancf_casadi.control import OcpOptions  # noqa: E402
-from ancf_casadi.solvers.dynamics import RadauIIA  # noqa: E402
+from ancf_casadi.control import OcpOptions
+from ancf_casadi.solvers.dynamics import RadauIIA
 from ancf_casadi_studies import slew  # noqa: E402
 
 

@@ -18,13 +18,13 @@ from pathlib import Path
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi import figures, pictures
+from ancf_casadi.results import figures, pictures
 
 
 def _pillow_writer(path: Path, model, qs, fps: int = 20) -> None:
     from matplotlib.animation import PillowWriter
 
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.0, 3.25))

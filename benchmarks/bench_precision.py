@@ -35,7 +35,7 @@ sys.path.insert(0, str(HERE))
 
 from bench_static_scaling import L, cantilever  # noqa: E402
 
-from ancf_casadi.diagnostics.extended import assemble, cable_element, tangent_product  # noqa: E402
+from ancf_casadi.diagnostics.extended import assemble, cable_element, tangent_product
 
 LD = np.longdouble
 
@@ -100,7 +100,7 @@ class Factor:
 
 def kernel_errors(pb: Problem, x) -> dict:
     """(a): the double element kernel against the extended one at ``x``."""
-    from ancf_casadi.kernel import element_kernel
+    from ancf_casadi.kernels.kernel import element_kernel
 
     m = pb.model
     k = element_kernel(m.beam.element, m.material.law)

@@ -1,4 +1,4 @@
-"""Pre-integrated element kernels (:mod:`ancf_casadi.preintegration`) against the Gauss-point kernels.
+"""Pre-integrated element kernels (:mod:`ancf_casadi.kernels.preintegration`) against the Gauss-point kernels.
 
     python benchmarks/bench_preintegration.py kernels [--elements ne patsh omsh shen] [--flags=-O1,-O2]
     python benchmarks/bench_preintegration.py studies [--studies table2 table3 table5] [--repeats 1]
@@ -33,9 +33,9 @@ import numpy as np
 from _common import interleaved, law_of, per_call
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions, FastCall, compile_function, compile_functions
-from ancf_casadi.kernel import Kernel, element_kernel
-from ancf_casadi.preintegration import preintegrated_kernel
+from ancf_casadi.kernels.compiled import CompileOptions, FastCall, compile_function, compile_functions
+from ancf_casadi.kernels.kernel import Kernel, element_kernel
+from ancf_casadi.kernels.preintegration import preintegrated_kernel
 
 GEOM = np.array([0.1, 0.01, 0.01])
 MAT = np.array([2e11, 0.3, ac.paper_shear_factor(0.3)])
@@ -44,7 +44,7 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def _compile(kernel: Kernel, flags: str, cache_dir: str | None, max_instr: int) -> dict:
-    """Each Function of ``kernel`` compiled as :func:`ancf_casadi.compiled.compile_kernel` does (the energy
+    """Each Function of ``kernel`` compiled as :func:`ancf_casadi.kernels.compiled.compile_kernel` does (the energy
     with its reverse derivative), so that the libraries are the ones the models load."""
     opts = CompileOptions(flags=(flags,), cache_dir=cache_dir)
     out = {}
@@ -120,8 +120,8 @@ def run_kernels(element_name: str, flags: list[str], repeats: int, cache_dir: st
 # the study with every model's kernels chosen under one integration mode (auto: the library's default)
 _STUDY = """
 import sys
-import ancf_casadi.assembly as asm
-import ancf_casadi.preintegration as pi
+import ancf_casadi.assembly.functions as asm
+import ancf_casadi.kernels.preintegration as pi
 mode, name, out, elements = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 asm.select_kernel = lambda *a, integration=None, **k: pi.select_kernel(*a, integration=mode, **k)
 # the tables build each element's kernel up front (its build time reported apart): build the one that runs
@@ -132,7 +132,7 @@ if elements:  # one table's models of these elements only
     case = {"table2": "slender_force", "table3": "slender_moment", "table5": "thick_force"}[name]
     static_tables.run_table(case, elements=tuple(elements), progress=False)
     raise SystemExit(0)
-from ancf_casadi.cli import main
+from ancf_casadi.app.cli import main
 raise SystemExit(main(["study", name, "--out", out]))
 """
 

@@ -16,8 +16,8 @@ import time
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi.results import node_positions
-from ancf_casadi.solution import StaticSolution, Status
+from ancf_casadi.model.points import node_positions
+from ancf_casadi.results.solution import StaticSolution, Status
 
 
 def run(n_elements: int) -> dict:

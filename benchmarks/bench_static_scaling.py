@@ -39,7 +39,7 @@ L, H, W, E, NU, F = 1.0, 0.01, 0.01, 2e11, 0.3, 10.0
 def cantilever(n: int, compiled: bool, element: str = "cable"):
     """The slender cantilever of ``n`` ``element`` elements under its tip force (compiled kernels or not)."""
     import ancf_casadi as ac
-    from ancf_casadi.compiled import CompileOptions
+    from ancf_casadi.kernels.compiled import CompileOptions
 
     mat = ac.plane_stress(E=E, nu=NU, shear_factor=ac.paper_shear_factor(NU))
     return ac.Model(
@@ -58,7 +58,7 @@ def _peak_mb() -> float:
 def one(n: int, repeats: int, compiled: bool, element: str = "cable") -> dict:
     import ancf_casadi as ac
     from ancf_casadi import diagnostics
-    from ancf_casadi.compiled import path_of
+    from ancf_casadi.kernels.compiled import path_of
 
     model = cantilever(n, compiled, element)
     out: dict = {"n_elements": n, "n_unknowns": model.n_free}

@@ -23,8 +23,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import ancf_casadi as ac  # noqa: E402
-from ancf_casadi.kernel import element_kernel  # noqa: E402
+import ancf_casadi as ac
+from ancf_casadi.kernels.kernel import element_kernel
 from ancf_casadi_studies.static_tables import CASES, build_model  # noqa: E402
 
 

@@ -20,8 +20,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from ancf_casadi.blas import single_threaded  # noqa: E402
-from ancf_casadi.study_command import PAPER_STUDIES  # noqa: E402
+from ancf_casadi.app.study_command import PAPER_STUDIES
+from ancf_casadi.kernels.blas import single_threaded
 
 
 def per_study(out: Path) -> dict:

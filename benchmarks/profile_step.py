@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 from _common import compiled, per_call
 
-from ancf_casadi.compiled import CompileOptions, FastCall, compile_function
+from ancf_casadi.kernels.compiled import CompileOptions, FastCall, compile_function
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, System, simulate
 from ancf_casadi_studies import pendulum
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ancf_casadi.blas import single_threaded
+from ancf_casadi.kernels.blas import single_threaded
 
 
 def study_main(module, argv=None) -> int:
@@ -13,7 +13,7 @@ def study_main(module, argv=None) -> int:
     parser.add_argument("--out", type=Path, default=Path("ancf-out"))
     parser.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
     args = parser.parse_args(argv)
-    with single_threaded():  # small dense algebra: one BLAS thread (see ancf_casadi.study_command)
+    with single_threaded():  # small dense algebra: one BLAS thread (see ancf_casadi.app.study_command)
         results = module.run(fast=args.fast)
         paths = module.save(results, args.out)
     for path in paths:

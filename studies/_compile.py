@@ -6,14 +6,14 @@ otherwise; compiling itself is asked for, since it costs about 1060 s of CPU onc
 runs load it), ``0`` interpreted.  ``shen``
 (5 x 5 x 5 Gauss points in 3D) stays interpreted: its Gauss-point energy compiles for more than 300 s at
 -O1 (its -O2 compile did not finish in 600 s), and its tangent is pre-integrated
-(:mod:`ancf_casadi.preintegration`), which interpreted already runs 12x faster than the Gauss-point Hessian.
+(:mod:`ancf_casadi.kernels.preintegration`), which interpreted already runs 12x faster than the Gauss-point Hessian.
 """
 
 from __future__ import annotations
 
 import os
 
-from ancf_casadi.compiled import CompileOptions
+from ancf_casadi.kernels.compiled import CompileOptions
 
 ENV = "ANCF_CASADI_STUDIES_COMPILE"
 INTERPRETED_ELEMENTS = frozenset({"shen"})

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi.assembly import point_matrix
+from ancf_casadi.assembly.functions import point_matrix
 from ancf_casadi.progress import Progress
 from ancf_casadi.solvers.dynamics import System, chunked, simulate
 
@@ -180,7 +180,7 @@ def save_trajectories(
 ) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, name, rows_of(trajectories), COLUMNS, summary)
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     ncols = 3 if extra_plot else 2

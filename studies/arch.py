@@ -24,7 +24,7 @@ import numpy as np
 import ancf_casadi as ac
 from ancf_casadi import analytic as an
 from ancf_casadi.analytic import structures as st
-from ancf_casadi.geometry import Arc
+from ancf_casadi.model.geometry import Arc
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
@@ -132,7 +132,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
     paths.append(write_csv(out_dir / f"{NAME}_convergence.csv", results["convergence"], CONVERGENCE_COLUMNS))
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 5))

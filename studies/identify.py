@@ -159,7 +159,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
 
 
 def _plot(results: dict, path: Path) -> Path:
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     p = results["_plot"]

@@ -42,7 +42,7 @@ import numpy as np
 import ancf_casadi as ac
 from ancf_casadi.analytic import structures as st
 from ancf_casadi.analytic.arclength import PathOptions
-from ancf_casadi.geometry import Straight
+from ancf_casadi.model.geometry import Straight
 from ancf_casadi.progress import Progress
 
 from ._cli import study_main
@@ -260,7 +260,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     paths.append(write_csv(out_dir / f"{NAME}_load_control.csv", results["load_control"], LOAD_CONTROL_COLUMNS))
     if results.get("effects"):
         paths.append(write_csv(out_dir / f"{NAME}_model_effects.csv", results["effects"], EFFECTS_COLUMNS))
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     rows = results["rows"]

@@ -20,8 +20,8 @@ from dataclasses import replace
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi.estimate import static_tip as full_load_tip
-from ancf_casadi.selection import choose_model, median_cpu
+from ancf_casadi.selection.estimate import static_tip as full_load_tip
+from ancf_casadi.selection.models import choose_model, median_cpu
 
 from . import work_precision as wp
 
@@ -80,7 +80,7 @@ def reference(scene: str, physics: str) -> tuple[np.ndarray, float]:
 
 
 def _compiled(m: ac.Model) -> ac.Model:
-    from ancf_casadi.compiled import CompileOptions
+    from ancf_casadi.kernels.compiled import CompileOptions
 
     return replace(m, compiled=CompileOptions())
 

@@ -155,7 +155,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
 
 
 def _plot(results: dict, path: Path) -> Path:
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))

@@ -197,7 +197,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
 
 
 def _plot(results: dict, path: Path) -> Path:
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, (ax_u, ax_d, ax_p) = plt.subplots(1, 3, figsize=(15, 4.6))

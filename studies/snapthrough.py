@@ -81,7 +81,7 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 5.5))

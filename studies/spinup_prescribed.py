@@ -89,7 +89,7 @@ def hub_frame(tr, history=SPINUP) -> tuple[np.ndarray, np.ndarray]:
 def elongation(tr, n_gauss: int = 6) -> np.ndarray:
     """Centreline elongation int |r_X| dX - L at the stored times: the axial stretch without the
     foreshortening that a bent beam adds to its hub-frame tip position (Gauss rule per element)."""
-    from ancf_casadi.assembly import point_matrix
+    from ancf_casadi.assembly.functions import point_matrix
 
     m = tr.model
     xg, wg = np.polynomial.legendre.leggauss(n_gauss)
@@ -231,7 +231,7 @@ def stretch_by_mesh(element: str, meshes, dt: float, t_end: float, rate: float =
 def linear_without_stiffening(t_end: float, dt: float = 1e-3, n_modes: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """Tip deflection of the linear floating-frame beam with centrifugal softening but no stiffening:
     Ritz basis w = sum c_k (x/L)^(k+1), M c'' + (K - theta'^2 M) c = -theta'' f, integrated by RK4."""
-    from ancf_casadi.constraints import SpinUpHistory
+    from ancf_casadi.model.constraints import SpinUpHistory
 
     hist = SpinUpHistory(6.0, 15.0)
     xg, wg = np.polynomial.legendre.leggauss(20)
@@ -366,7 +366,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     paths.append(write_csv(out_dir / f"{NAME}_convergence.csv", summary["convergence"], CONVERGENCE_COLUMNS))
     rate = summary["constant_rate"]
     paths.append(write_csv(out_dir / f"{NAME}_stretch.csv", rate["by_integrator"] + rate["by_mesh"], STRETCH_COLUMNS))
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ancf_casadi.progress import Progress
-from ancf_casadi.solution import Status
+from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
@@ -123,7 +123,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     paths[-1].write_text(
         json.dumps({"largest_stable_dt": results["best"], "omega_max": results["omega_max"]}, indent=2)
     )
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(14, 5))

@@ -17,8 +17,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions
-from ancf_casadi.preintegration import select_kernel
+from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.kernels.preintegration import select_kernel
 from ancf_casadi.progress import Progress
 
 from ._compile import options as compile_options
@@ -217,7 +217,7 @@ def save(res: TableResults, out_dir: Path, name: str) -> list[Path]:
 
 
 def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     case = res.case

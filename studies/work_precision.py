@@ -7,7 +7,7 @@ estimated error): every element is measured against the converged solution of th
 cables (``cable``, ``cable5``) against the Euler–Bernoulli rod with the Green measure
 (``ancf_casadi.analytic.solve_rod``, shooting), the other elements against the plane-stress continuum
 (NE on fine meshes, Richardson-extrapolated); ``reference`` in the CSV names which.  A cable's distance
-from the continuum is a model error, not a discretisation error (:mod:`ancf_casadi.model_error`).
+from the continuum is a model error, not a discretisation error (:mod:`ancf_casadi.selection.model_error`).
 
 * ``table2``: the slender Table 2 cantilever (10 N tip force); continuum: NE with 80, 160 and 320
   elements, extrapolated with the observed order 1.99 (estimated error 5e-8 m).  Error: the tip
@@ -41,9 +41,9 @@ from pathlib import Path
 import numpy as np
 
 import ancf_casadi as ac
-from ancf_casadi.preintegration import select_kernel
+from ancf_casadi.kernels.preintegration import select_kernel
 from ancf_casadi.progress import Progress
-from ancf_casadi.selection import median_cpu
+from ancf_casadi.selection.models import median_cpu
 
 from ._io import save_figure, write_csv
 
@@ -323,7 +323,7 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     rows = results["rows"]
     paths = [write_csv(out_dir / f"{NAME}.csv", rows, COLUMNS)]
-    from ancf_casadi.plotting import pyplot
+    from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
     for scene in dict.fromkeys(r["scene"] for r in rows):

@@ -39,5 +39,5 @@ def run_cli(*args, timeout: float = 300):
     import sys
 
     return subprocess.run(
-        [sys.executable, "-m", "ancf_casadi.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout
+        [sys.executable, "-m", "ancf_casadi.app.cli", *map(str, args)], capture_output=True, text=True, timeout=timeout
     )

@@ -9,7 +9,7 @@ import os
 from dataclasses import dataclass
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions
+from ancf_casadi.kernels.compiled import CompileOptions
 
 
 @dataclass(frozen=True)

@@ -11,10 +11,11 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi import analytic, loads, results
-from ancf_casadi.constraints import RotatingClamp, SpinUpHistory
-from ancf_casadi.kernel import element_kernel
-from ancf_casadi.rotation import section_angle
+from ancf_casadi import analytic, results
+from ancf_casadi.kernels.kernel import element_kernel
+from ancf_casadi.model import loads
+from ancf_casadi.model.constraints import RotatingClamp, SpinUpHistory
+from ancf_casadi.model.rotation import section_angle
 
 EI = 2e11 * 0.01**4 / 12
 
@@ -168,7 +169,7 @@ dt = 0.01
 def test_scene_reads_a_history_for_a_dynamic_analysis_and_refuses_it_otherwise():
     import tomllib
 
-    from ancf_casadi.scene import SceneError, scene_from_dict
+    from ancf_casadi.app.scene import SceneError, scene_from_dict
 
     scene = scene_from_dict(tomllib.loads(SCENE))
     (moment,) = scene.model.loads
@@ -185,7 +186,7 @@ def test_a_new_load_kind_is_one_class_and_one_registry_line(monkeypatch):
     """A ramp force F(t) = value * t / ramp: the scene reads it from the registry, nothing else changes."""
     import tomllib
 
-    from ancf_casadi.scene import scene_from_dict
+    from ancf_casadi.app.scene import scene_from_dict
 
     @dataclass(frozen=True)
     class Ramp:

@@ -1,4 +1,4 @@
-"""The assembly by gathers (:mod:`ancf_casadi.scatter`) against the products with constant 0/1 matrices it
+"""The assembly by gathers (:mod:`ancf_casadi.assembly.scatter`) against the products with constant 0/1 matrices it
 replaces, the model's Functions independent of the chunk sizes, and a 10^4-element `ne` cantilever solved
 through it."""
 
@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi import assembly, scatter
-from ancf_casadi.compiled import CompileOptions
-from ancf_casadi.geometry import Straight
-from ancf_casadi.structure import Joint, Structure
+from ancf_casadi.assembly import functions as assembly
+from ancf_casadi.assembly import scatter
+from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.model.geometry import Straight
+from ancf_casadi.model.structure import Joint, Structure
 
 H = W = 0.01
 

@@ -16,8 +16,8 @@ import pytest
 from models import pendulum
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import CompileOptions
-from ancf_casadi.solution import Status
+from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import HHT, Adaptive, GeneralizedAlpha, System, chunked, simulate
 
 TOL_M = 1e-9

@@ -154,7 +154,7 @@ def test_failed_preload_writes_result(tmp_path):
 
 def test_elements_json_into_a_closed_pipe():
     proc = subprocess.run(
-        f"{sys.executable} -m ancf_casadi.cli elements --json | head -n 1",
+        f"{sys.executable} -m ancf_casadi.app.cli elements --json | head -n 1",
         shell=True,
         capture_output=True,
         text=True,
@@ -168,8 +168,8 @@ def test_study_failures_are_found_in_any_result_structure():
     """Studies return nested results; every run that did not converge is found (and only those)."""
     from types import SimpleNamespace
 
-    from ancf_casadi.solution import Status
-    from ancf_casadi.study_command import failures
+    from ancf_casadi.app.study_command import failures
+    from ancf_casadi.results.solution import Status
 
     ok = SimpleNamespace(status=Status.CONVERGED, detail="")
     bad = SimpleNamespace(status=Status.NEWTON_FAILED, detail="Newton failed at t = 0.006")
@@ -188,8 +188,8 @@ def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
     import sys
     from types import ModuleType, SimpleNamespace
 
-    from ancf_casadi import cli, study_command
-    from ancf_casadi.solution import Status
+    from ancf_casadi.app import cli, study_command
+    from ancf_casadi.results.solution import Status
 
     module = ModuleType("fake_study")
     module.TITLE = "fake"
@@ -232,8 +232,8 @@ def test_a_failed_run_recorded_twice_is_reported_once(monkeypatch, tmp_path, cap
     import sys
     from types import ModuleType, SimpleNamespace
 
-    from ancf_casadi import cli, study_command
-    from ancf_casadi.solution import Status
+    from ancf_casadi.app import cli, study_command
+    from ancf_casadi.results.solution import Status
 
     module = ModuleType("fake_study2")
     module.TITLE = "fake"

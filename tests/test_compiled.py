@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import (
+from ancf_casadi.kernels.compiled import (
     COMPILED,
     ENV_DISABLE,
     INTERPRETED,
@@ -26,7 +26,7 @@ from ancf_casadi.compiled import (
     compile_kernel,
     path_of,
 )
-from ancf_casadi.kernel import element_kernel
+from ancf_casadi.kernels.kernel import element_kernel
 
 HAVE_CC = shutil.which(os.environ.get("CC") or "cc") is not None
 needs_cc = pytest.mark.skipif(not HAVE_CC, reason="no C compiler on this machine")
@@ -98,7 +98,7 @@ def test_cache_hit_does_not_invoke_the_compiler(cable_kernel, tmp_path):
 
 
 def test_missing_compiler_falls_back_to_interpreted(cable_kernel, tmp_path, caplog):
-    with caplog.at_level(logging.WARNING, logger="ancf_casadi.compiled"):
+    with caplog.at_level(logging.WARNING, logger="ancf_casadi.kernels.compiled"):
         res = compile_function(cable_kernel.energy, CompileOptions(cache_dir=str(tmp_path), compiler="no-such-cc"))
     assert res.path == INTERPRETED and res.function is cable_kernel.energy
     assert "no-such-cc" in res.reason and "no-such-cc" in caplog.text
@@ -134,7 +134,7 @@ def test_bad_input_raises_value_error_naming_the_parameter():
 @needs_cc
 def test_model_on_compiled_kernel_gives_the_same_residual_and_tangent(tmp_path):
     """``Model(..., compiled=CompileOptions())`` maps the compiled element kernel over the mesh."""
-    from ancf_casadi.compiled import CompileOptions
+    from ancf_casadi.kernels.compiled import CompileOptions
 
     def build(compiled=None):
         beam = ac.Beam("cable", length=1.0, height=0.01, width=0.01, n_elements=4)
@@ -159,7 +159,7 @@ def test_model_on_compiled_kernel_gives_the_same_residual_and_tangent(tmp_path):
 
 
 def test_fast_call_matches_the_plain_call_and_reuses_its_buffers(cable_kernel):
-    from ancf_casadi.compiled import FastCall
+    from ancf_casadi.kernels.compiled import FastCall
 
     fast = FastCall(cable_kernel.gradient)
     u = 1e-2 * np.random.default_rng(4).standard_normal(8)
@@ -178,7 +178,7 @@ def test_fast_call_matches_the_plain_call_and_reuses_its_buffers(cable_kernel):
 
 def test_fast_call_writes_a_result_into_a_given_array(cable_kernel):
     """The refined static step writes the tangent straight into its solve's input buffer."""
-    from ancf_casadi.compiled import FastCall
+    from ancf_casadi.kernels.compiled import FastCall
 
     fast = FastCall(cable_kernel.gradient)
     target = np.zeros(8)
@@ -260,7 +260,7 @@ def test_compiled_step_falls_back_to_the_interpreted_step_without_a_compiler(tmp
 
     opt = CompileOptions(compiler="no-such-compiler-xyz", cache_dir=str(tmp_path))
     model = _pendulum(2, opt)
-    with caplog.at_level(logging.WARNING, logger="ancf_casadi.compiled"):
+    with caplog.at_level(logging.WARNING, logger="ancf_casadi.kernels.compiled"):
         system = System(model, GeneralizedAlpha())
     assert system.step_path == INTERPRETED and "no C compiler" in system.stepper.functions.reason
     a = simulate(_pendulum(2), GeneralizedAlpha(), t_end=0.01, dt=1e-3)
@@ -270,7 +270,7 @@ def test_compiled_step_falls_back_to_the_interpreted_step_without_a_compiler(tmp
 
 @needs_cc
 def test_compile_functions_builds_one_library_for_several_functions(cable_kernel, tmp_path):
-    from ancf_casadi.compiled import compile_functions
+    from ancf_casadi.kernels.compiled import compile_functions
 
     parts = compile_functions([cable_kernel.energy, cable_kernel.hessian], CompileOptions(cache_dir=str(tmp_path)))
     assert [p.path for p in parts] == [COMPILED, COMPILED]

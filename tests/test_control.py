@@ -11,13 +11,7 @@ import pytest
 from models import CASES, build_model
 
 import ancf_casadi as ac
-from ancf_casadi.control import (
-    Identification,
-    ShapeControl,
-    forward_check,
-    observe,
-    point_forces,
-)
+from ancf_casadi.control import Identification, ShapeControl, forward_check, observe, point_forces
 
 E_TRUE = 2e11
 

@@ -190,7 +190,7 @@ def test_dynamic_scene_writes_the_trajectory(tmp_path):
 def test_dynamic_scene_errors_name_the_key(old, new, key):
     import tomllib
 
-    from ancf_casadi.scene import SceneError, scene_from_dict
+    from ancf_casadi.app.scene import SceneError, scene_from_dict
 
     text = (Path(ancf_casadi_studies.__file__).parent / "scenes" / "pendulum_ne10.toml").read_text()
     assert old in text

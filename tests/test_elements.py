@@ -6,9 +6,10 @@ import pytest
 from conftest import ALL_ELEMENTS, law_for
 
 import ancf_casadi as ac
-from ancf_casadi.dofs import DofMap
-from ancf_casadi.kernel import element_kernel, strain_energy
-from ancf_casadi.shapes import shape_function
+from ancf_casadi.kernels.coordinates import Coordinate
+from ancf_casadi.kernels.kernel import element_kernel, strain_energy
+from ancf_casadi.kernels.shapes import shape_function
+from ancf_casadi.model.dofs import DofMap
 
 GEOM = [0.2, 0.03, 0.02]  # element length, height, width: deliberately not 1
 MAT = [2e11, 0.3, 0.85]
@@ -183,9 +184,6 @@ def test_mass_matrix_spd_and_beam_mass(el):
 
 
 def test_coordinate_names_parse_and_reject():
-    c = ac.coordinates.Coordinate.parse("r_Y-") if hasattr(ac, "coordinates") else None
-    from ancf_casadi.coordinates import Coordinate
-
     c = Coordinate.parse("r_Y-")
     assert c.derivative == (0, 1, 0) and c.at == (-0.5, 0.0)
     assert Coordinate.parse("r_YZ").derivative == (0, 1, 1)

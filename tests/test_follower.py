@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.frames import section_rotation
-from ancf_casadi.scene import SceneError, scene_from_dict
+from ancf_casadi.app.scene import SceneError, scene_from_dict
+from ancf_casadi.model.frames import section_rotation
 
 # A stocky cantilever (h / L = 0.1: axial strain ~1e-3, so the rod's extensibility shows) with the rod's clamp
 # (position and direction; the stretch r_X.x and, for cable5, r_XX free), Reissner measure.

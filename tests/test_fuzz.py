@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from ancf_casadi.cli import main
+from ancf_casadi.app.cli import main
 
 BASE_STATIC = """
 [beam]

@@ -1,4 +1,4 @@
-"""Curved and rotated reference geometry (ancf_casadi.geometry): rigid-motion invariance, rotated straight
+"""Curved and rotated reference geometry (ancf_casadi.model.geometry): rigid-motion invariance, rotated straight
 beams, convergence of a curved cantilever to the exact curved rod, and input validation."""
 
 import math
@@ -9,7 +9,7 @@ import pytest
 
 import ancf_casadi as ac
 from ancf_casadi.analytic.rod import Rod, solve_rod
-from ancf_casadi.geometry import Arc, Curve, Straight
+from ancf_casadi.model.geometry import Arc, Curve, Straight
 
 
 def _rotation(axis, angle: float) -> np.ndarray:

@@ -8,7 +8,7 @@ import pytest
 from conftest import run_cli
 
 import ancf_casadi as ac
-from ancf_casadi import kernel, shapes
+from ancf_casadi.kernels import kernel, shapes
 
 
 @pytest.fixture
@@ -147,7 +147,7 @@ BAD = [
 def test_scene_errors_name_the_key(old, new, key):
     import tomllib
 
-    from ancf_casadi.scene import SceneError, scene_from_dict
+    from ancf_casadi.app.scene import SceneError, scene_from_dict
 
     assert old in SCENE
     data = tomllib.loads(SCENE.replace(old, new, 1))

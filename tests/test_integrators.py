@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.solution import Status
+from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,

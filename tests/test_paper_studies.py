@@ -6,7 +6,7 @@ import pytest
 from models import pendulum
 
 import ancf_casadi as ac
-from ancf_casadi import assembly
+from ancf_casadi.assembly import functions as assembly
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
 from ancf_casadi_studies import _dynamics as dyn
 from ancf_casadi_studies import static_tables
@@ -80,7 +80,8 @@ def test_studies_run_with_one_blas_thread(monkeypatch, tmp_path):
     import types
     from argparse import Namespace
 
-    from ancf_casadi import blas, study_command
+    from ancf_casadi.app import study_command
+    from ancf_casadi.kernels import blas
 
     setter, getter = blas._openblas()
     if getter is None:

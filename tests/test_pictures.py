@@ -12,7 +12,8 @@ import pytest
 from test_fuzz import BASE_DYNAMIC, BASE_PATH, BASE_STATIC, run_in_process
 
 import ancf_casadi as ac
-from ancf_casadi import figures, pictures, results
+from ancf_casadi import results
+from ancf_casadi.results import figures, pictures
 
 
 def _csv(path):
@@ -76,7 +77,7 @@ def test_samples_at_the_nodes_are_the_node_positions(tmp_path, element):
 
 @pytest.mark.parametrize("element", ["cable", "ne", "shen"])
 def test_the_sampled_centreline_is_the_element_interpolation(element):
-    """The batched sampler against :func:`ancf_casadi.results.point`, point by point, at a random state."""
+    """The batched sampler against :func:`ancf_casadi.model.points.point`, point by point, at a random state."""
     beam = ac.Beam(element, 2.0, 0.05, 0.04, 3)
     law = ac.Law.ISOTROPIC if beam.dim == 3 else ac.Law.PLANE_STRESS
     model = ac.Model(beam, ac.Material(law, 2e11, 0.3), [ac.Clamp(0.0)])
@@ -168,12 +169,12 @@ def test_a_picture_that_fails_is_a_warning_not_a_failed_solve(tmp_path, monkeypa
 
 
 def test_without_matplotlib_the_tables_and_vtk_are_written_with_one_warning(tmp_path, monkeypatch):
-    import ancf_casadi.plotting
+    import ancf_casadi.results.plotting
 
     def missing():
         raise ImportError("figures need matplotlib")
 
-    monkeypatch.setattr(ancf_casadi.plotting, "pyplot", missing)
+    monkeypatch.setattr(ancf_casadi.results.plotting, "pyplot", missing)
     model = ac.Model(ac.Beam("cable", 1.0, 0.01, 0.01, 2), ac.plane_stress(2e11, 0.3), [ac.Clamp(0.0)])
     qs = [model.q_ref, model.q_ref + 1e-3]
     opt = pictures.PictureOptions(path_shapes=True, animate=True, vtk=True)
@@ -183,7 +184,7 @@ def test_without_matplotlib_the_tables_and_vtk_are_written_with_one_warning(tmp_
 
 
 def test_a_dynamic_run_writes_an_mp4_with_every_frame(tmp_path):
-    from ancf_casadi.video import find_ffmpeg
+    from ancf_casadi.results.video import find_ffmpeg
 
     if find_ffmpeg() is None:
         pytest.skip("no ffmpeg (on PATH or from imageio-ffmpeg)")
@@ -244,7 +245,7 @@ def test_picture_options_name_the_bad_parameter():
 
 
 def test_vtk_writer_refuses_empty_or_single_point_lines(tmp_path):
-    from ancf_casadi.vtk import write_polylines
+    from ancf_casadi.results.vtk import write_polylines
 
     with pytest.raises(ValueError, match=r"^lines:"):
         write_polylines(tmp_path / "a.vtp", [], {})

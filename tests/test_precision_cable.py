@@ -14,8 +14,8 @@ import ancf_casadi as ac
 from ancf_casadi.diagnostics import MAX_FLOOR, MAX_FLOOR_REFINED, check_precision, roundoff_estimate
 from ancf_casadi.diagnostics.extended import cable_element
 from ancf_casadi.elements.cable import CABLE
-from ancf_casadi.kernel import element_kernel
-from ancf_casadi.refine import SWEEP_TOL, RefinedStep, _gmres, applies, refined_step
+from ancf_casadi.kernels.kernel import element_kernel
+from ancf_casadi.solvers.refine import SWEEP_TOL, RefinedStep, _gmres, applies, refined_step
 
 E, H, P = 2e11, 0.01, 10.0
 EI = E * H**4 / 12
@@ -115,7 +115,8 @@ def test_the_refined_step_keeps_an_accurate_plain_step():
 def test_the_refined_step_runs_on_one_blas_thread(monkeypatch):
     """The Krylov vectors' dot products woke a second BLAS thread that spun beside the work: 12.3 s of CPU for
     8.5 s wall at 10^5 elements, 8.6 s single-threaded for the same wall time."""
-    from ancf_casadi import blas, refine
+    from ancf_casadi.kernels import blas
+    from ancf_casadi.solvers import refine
 
     setter, getter = blas._openblas()
     if setter is None or getter is None:

@@ -12,11 +12,11 @@ import pytest
 from models import CASES, build_model
 
 import ancf_casadi as ac
-from ancf_casadi.compiled import COMPILED, CompileOptions, compile_kernel
 from ancf_casadi.elements.ne import NE
-from ancf_casadi.kernel import element_kernel, strain_energy
-from ancf_casadi.materials import Measure
-from ancf_casadi.preintegration import (
+from ancf_casadi.kernels.compiled import COMPILED, CompileOptions, compile_kernel
+from ancf_casadi.kernels.kernel import element_kernel, strain_energy
+from ancf_casadi.kernels.materials import Measure
+from ancf_casadi.kernels.preintegration import (
     Integration,
     applies,
     pays,

@@ -14,7 +14,7 @@ import pytest
 import ancf_casadi as ac
 from ancf_casadi import diagnostics
 from ancf_casadi.diagnostics import sanity, size
-from ancf_casadi.solution import StepResult
+from ancf_casadi.results.solution import StepResult
 from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS
 
 E, NU, H = 2e11, 0.3, 0.01
@@ -390,7 +390,7 @@ def test_sparse_inertia_agrees_with_the_dense_eigensolve(monkeypatch):
 
 
 def test_single_threaded_blas_restores_the_thread_count():
-    from ancf_casadi import blas
+    from ancf_casadi.kernels import blas
 
     setter, getter = blas._openblas()
     if getter is None:

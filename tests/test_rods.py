@@ -8,7 +8,8 @@ import pytest
 
 import ancf_casadi as ac
 from ancf_casadi import analytic as an
-from ancf_casadi.kernel import element_kernel
+from ancf_casadi.kernels.kernel import element_kernel
+from ancf_casadi.kernels.materials import Measure
 
 # ---- the shooting solver against closed forms ----------------------------------------------------------
 # RK4 with 1000 steps: error O((kappa L / 1000)^4) ~ 1e-11 at kappa L ~ 3; shooting Newton to 1e-13.
@@ -227,8 +228,8 @@ def test_green_and_reissner_rods_differ_at_the_order_of_the_axial_strain():
 
 
 def test_measure_is_validated_and_defaults_to_green():
-    assert ac.plane_stress(1.0, 0.3).measure is ac.materials.Measure.GREEN
-    assert ac.Material("plane_stress", 1.0, 0.3, measure="reissner").measure is ac.materials.Measure.REISSNER
+    assert ac.plane_stress(1.0, 0.3).measure is Measure.GREEN
+    assert ac.Material("plane_stress", 1.0, 0.3, measure="reissner").measure is Measure.REISSNER
     with pytest.raises(ValueError, match="^measure: unknown strain measure 'exact'"):
         ac.Material("plane_stress", 1.0, 0.3, measure="exact")
 
@@ -246,9 +247,9 @@ def test_kernel_is_keyed_by_the_measure():
     or 0.1 (Reissner)."""
     law, cable = ac.Law.PLANE_STRESS, ac.get_element("cable")
     green = element_kernel(cable, law)
-    reissner = element_kernel(cable, law, measure=ac.materials.Measure.REISSNER)
+    reissner = element_kernel(cable, law, measure=Measure.REISSNER)
     assert green is not reissner
-    assert element_kernel(cable, law, measure=ac.materials.Measure.GREEN) is green
+    assert element_kernel(cable, law, measure=Measure.GREEN) is green
     geom, mat = [2.0, 0.1, 0.1], [1.0, 0.0, 1.0]
     u = np.array([0.0, 0.0, 0.1, 0.0, 0.2, 0.0, 0.1, 0.0])  # r = 1.1 X, r_X = (1.1, 0)
     area = 0.01
@@ -259,7 +260,7 @@ def test_kernel_is_keyed_by_the_measure():
 def test_scene_material_measure_reaches_the_model(tmp_path):
     """``[material] measure = "reissner"`` in a scene gives the Reissner cable; on a continuum element it is
     refused with its key."""
-    from ancf_casadi.scene import SceneError, scene_from_dict
+    from ancf_casadi.app.scene import SceneError, scene_from_dict
 
     data = {
         "beam": {"element": "cable", "length": 1.0, "height": 0.1, "width": 0.1, "elements": 4},

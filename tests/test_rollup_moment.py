@@ -44,7 +44,7 @@ def test_a_cable_in_the_rollup_takes_the_moment_on_r_x():
 
 
 def test_the_selection_puts_a_section_moment_on_r_x_for_a_cable():
-    from ancf_casadi.selection import _with_element
+    from ancf_casadi.selection.models import _with_element
 
     template = rollup.model("ne", 4)
     assert _with_element(template, "cable5", 4).loads[0].formulation is ac.MomentFormulation.ROTATION

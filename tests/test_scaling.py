@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi import assembly, scatter
-from ancf_casadi.compiled import CompileOptions
+from ancf_casadi.assembly import functions as assembly
+from ancf_casadi.assembly import scatter
 from ancf_casadi.diagnostics import MAX_FLOOR, SizeWarning, check_precision, roundoff_estimate
+from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.solvers.statics import PreparedNewton
 
 # the slender cantilever of the speed benchmarks: L = 1, h = w = 0.01, E = 2e11, tip force 10 N (P L^2/EI = 0.06)

@@ -14,7 +14,7 @@ import pytest
 from models import CASES, build_model
 
 import ancf_casadi as ac
-from ancf_casadi.estimate import (
+from ancf_casadi.selection.estimate import (
     asymptotic,
     mesh_estimate,
     observed_order,
@@ -23,8 +23,8 @@ from ancf_casadi.estimate import (
     static_tip,
     step_doubling,
 )
-from ancf_casadi.model_error import static_strain_ratio
-from ancf_casadi.selection import choose_model, median_cpu, shear_ratio
+from ancf_casadi.selection.model_error import static_strain_ratio
+from ancf_casadi.selection.models import choose_model, median_cpu, shear_ratio
 from ancf_casadi_studies import selection_table as st
 from ancf_casadi_studies import work_precision as wp
 

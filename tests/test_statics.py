@@ -6,7 +6,7 @@ import pytest
 from models import CASES, build_model
 
 import ancf_casadi as ac
-from ancf_casadi.kernel import element_kernel
+from ancf_casadi.kernels.kernel import element_kernel
 from ancf_casadi_studies.static_tables import paper_values  # the paper's printed values (reference data)
 
 # Tip displacements converge to ~1e-10 m at the solvers' tolerances (scaled gradient 1e-10 ~ 1.7e-8 N on

@@ -1,4 +1,4 @@
-"""Several members in one model (ancf_casadi.structure): rigid joints equal one beam, an L-frame against
+"""Several members in one model (ancf_casadi.model.structure): rigid joints equal one beam, an L-frame against
 linear frame theory, a hinge transmits no moment, and the validation of members and joints."""
 
 import math
@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.geometry import Arc, Straight
-from ancf_casadi.shapes import shape_derivative
-from ancf_casadi.structure import Joint, Member, Structure
+from ancf_casadi.kernels.shapes import shape_derivative
+from ancf_casadi.model.geometry import Arc, Straight
+from ancf_casadi.model.structure import Joint, Member, Structure
 
 E, H, W = 1e7, 0.02, 0.02
 EI, EA = E * W * H**3 / 12, E * W * H

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.geometry import Straight
+from ancf_casadi.model.geometry import Straight
+from ancf_casadi.model.structure import Joint, Structure
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
-from ancf_casadi.structure import Joint, Structure
 
 E, H, W, RHO = 2e7, 0.02, 0.02, 1000.0
 G = (0.0, -9.81)

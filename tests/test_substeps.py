@@ -63,7 +63,7 @@ def test_a_dynamic_scene_takes_halvings_and_names_a_bad_value():
 
     from test_fuzz import BASE_DYNAMIC
 
-    from ancf_casadi.scene import SceneError, scene_from_dict
+    from ancf_casadi.app.scene import SceneError, scene_from_dict
 
     def scene(value):
         data = tomllib.loads(BASE_DYNAMIC)

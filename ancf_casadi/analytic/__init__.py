@@ -3,17 +3,17 @@
 :mod:`.chain`) with their equilibrium paths (:mod:`.arclength`), and three structure benchmarks
 (:mod:`.structures`)."""
 
-from .arclength import PathOptions, SmallPath, trace
-from .chain import ChainGraphs, Junction, PlanarChain, Support, chain_graphs
-from .elastica import (
+from ancf_casadi.analytic.arclength import PathOptions, SmallPath, trace
+from ancf_casadi.analytic.chain import ChainGraphs, Junction, PlanarChain, Support, chain_graphs
+from ancf_casadi.analytic.elastica import (
     ElasticaTip,
     cantilever_elastica,
     circular_arc_tip,
     euler_bernoulli_force,
     euler_bernoulli_moment,
 )
-from .rod import Rod, RodMeasure, RodSolution, reference_centreline, solve_rod
-from .structures import (
+from ancf_casadi.analytic.rod import Rod, RodMeasure, RodSolution, reference_centreline, solve_rod
+from ancf_casadi.analytic.structures import (
     StructurePath,
     arch_chain,
     arch_path,

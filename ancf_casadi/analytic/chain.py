@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .rod import Rod, _shooting
+from ancf_casadi.analytic.rod import Rod, _shooting
 
 
 class Support(enum.Enum):

@@ -42,7 +42,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from ..geometry import positive
+from ancf_casadi.model.geometry import positive
 
 # parameter vector p: [L, EA, GA, GJ, EI_y, EI_z, K0 (3), P (3)]
 _NP = 12

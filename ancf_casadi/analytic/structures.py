@@ -43,9 +43,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arclength import PathOptions, SmallPath, solve_point, trace
-from .chain import ChainGraphs, Junction, PlanarChain, Support, chain_graphs
-from .rod import Rod, solve_rod
+from ancf_casadi.analytic.arclength import PathOptions, SmallPath, solve_point, trace
+from ancf_casadi.analytic.chain import ChainGraphs, Junction, PlanarChain, Support, chain_graphs
+from ancf_casadi.analytic.rod import Rod, solve_rod
 
 LEE_LENGTH, LEE_E, LEE_AREA, LEE_INERTIA = 120.0, 7.2e6, 6.0, 2.0
 LEE_SECTION = (3.0, 2.0)  # width, depth (in): the rectangle with A = 6, I = 2

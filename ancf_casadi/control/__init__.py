@@ -6,13 +6,13 @@
   integrator's own step (:mod:`.ocp`), with :class:`StateOutputs` for objectives and constraints.
 """
 
-from ._model import ForceBasis, ModelCalls, Observation, observe, point_forces
-from .controls import Control, OcpOptions, Parameter
-from .inverse import Estimate, Identification, IpoptOptions
-from .ocp import OptimalControl
-from .outputs import StateOutputs
-from .shape import ShapeControl, ShapeResult, forward_check
-from .solution import ControlHistory, OcpResult
+from ancf_casadi.control.controls import Control, OcpOptions, Parameter
+from ancf_casadi.control.inverse import Estimate, Identification, IpoptOptions
+from ancf_casadi.control.model_calls import ForceBasis, ModelCalls, Observation, observe, point_forces
+from ancf_casadi.control.ocp import OptimalControl
+from ancf_casadi.control.outputs import StateOutputs
+from ancf_casadi.control.shape import ShapeControl, ShapeResult, forward_check
+from ancf_casadi.control.solution import ControlHistory, OcpResult
 
 __all__ = [
     "Control",

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ._model import ForceBasis, ModelCalls, observe
+from ancf_casadi.control.model_calls import ForceBasis, ModelCalls, observe
 
 MATERIAL_PARAMS = ("E", "nu", "lam")
 

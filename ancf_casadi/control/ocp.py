@@ -29,16 +29,16 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 import numpy as np
 
-from ..solvers.dynamics import GeneralizedAlpha, RadauIIA, System
-from .controls import MATERIAL_ENTRIES, Control, OcpOptions, Parameter
-from .outputs import StateOutputs
-from .paths import NodeFunctions
-from .solution import ControlHistory, OcpResult
-from .steps import RadauBlocks, step_blocks
-from .transcriptions import TRANSCRIPTIONS
+from ancf_casadi.control.controls import MATERIAL_ENTRIES, Control, OcpOptions, Parameter
+from ancf_casadi.control.outputs import StateOutputs
+from ancf_casadi.control.paths import NodeFunctions
+from ancf_casadi.control.solution import ControlHistory, OcpResult
+from ancf_casadi.control.steps import RadauBlocks, step_blocks
+from ancf_casadi.control.transcriptions import TRANSCRIPTIONS
+from ancf_casadi.solvers.dynamics import GeneralizedAlpha, RadauIIA, System
 
 if TYPE_CHECKING:
-    from ..model import Model
+    from ancf_casadi.model.model import Model
 
 
 class OptimalControl(NodeFunctions):

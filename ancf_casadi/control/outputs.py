@@ -10,7 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..assembly import coordinate_maps, point_matrix
+from ancf_casadi.assembly.functions import coordinate_maps, point_matrix
 
 
 class StateOutputs:

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ._model import ForceBasis, ModelCalls, observe
-from .inverse import IpoptOptions
+from ancf_casadi.control.inverse import IpoptOptions
+from ancf_casadi.control.model_calls import ForceBasis, ModelCalls, observe
 
 WEIGHTS = (1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6)  # the penalty continuation's weights on the target misfit
 
@@ -183,8 +183,8 @@ def forward_check(model, forces: ForceBasis, result: ShapeResult, steps: int = 1
     """Solve the forward static problem with the optimal forces from the straight reference
     (:func:`ancf_casadi.solve_static`, IPOPT, ``steps`` load steps) and return the largest difference of
     the nodal coordinates from the optimum's (m) and whether the solve converged."""
-    from ..model import Model
-    from ..solvers.statics import Ipopt, solve_static
+    from ancf_casadi.model.model import Model
+    from ancf_casadi.solvers.statics import Ipopt, solve_static
 
     check = Model(model.beam, model.material, model.constraints, model.loads + tuple(forces.loads(result.u)))
     sol = solve_static(check, Ipopt(max_iter=100), steps=steps, max_halvings=4, raise_on_failure=False)

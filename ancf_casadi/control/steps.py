@@ -20,11 +20,11 @@ from typing import TYPE_CHECKING
 
 import casadi as ca
 
-from ..solvers.dynamics.alpha import AlphaStepper, update
-from ..solvers.dynamics.radau import RadauStepper, stage
+from ancf_casadi.solvers.dynamics.alpha import AlphaStepper, update
+from ancf_casadi.solvers.dynamics.radau import RadauStepper, stage
 
 if TYPE_CHECKING:
-    from ..solvers.dynamics import System
+    from ancf_casadi.solvers.dynamics import System
 
 
 class _Blocks:

@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from .steps import StepBlocks
+from ancf_casadi.control.steps import StepBlocks
 
 if TYPE_CHECKING:
-    from .ocp import OptimalControl
+    from ancf_casadi.control.ocp import OptimalControl
 
 
 def interval_inputs(ocp: OptimalControl, U):

@@ -6,10 +6,25 @@
 * :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings.
 """
 
-from .precision import MAX_FLOOR, MAX_FLOOR_REFINED, WARN_FLOOR, check_precision, roundoff_estimate
-from .sanity import DENSE_LIMIT, STRAIN_LIMIT, STRETCH_LIMIT, Sanity, assess, assess_state, max_strain, stability
-from .size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
-from .supports import SupportWarning, check_supports, free_rigid_motions, rigid_modes
+from ancf_casadi.diagnostics.precision import (
+    MAX_FLOOR,
+    MAX_FLOOR_REFINED,
+    WARN_FLOOR,
+    check_precision,
+    roundoff_estimate,
+)
+from ancf_casadi.diagnostics.sanity import (
+    DENSE_LIMIT,
+    STRAIN_LIMIT,
+    STRETCH_LIMIT,
+    Sanity,
+    assess,
+    assess_state,
+    max_strain,
+    stability,
+)
+from ancf_casadi.diagnostics.size import SizeEstimate, SizeWarning, check_size, estimate, machine_memory
+from ancf_casadi.diagnostics.supports import SupportWarning, check_supports, free_rigid_motions, rigid_modes
 
 __all__ = [
     "DENSE_LIMIT",

@@ -5,7 +5,7 @@ An independent evaluation of the ``cable`` kernel (Green measure, straight refer
 element's Gauss rule), written by hand with the chain rule, vectorised over the elements, for
 ``dtype=np.longdouble`` (64-bit significand on x86: three digits more than double).  The centreline
 derivatives are formed from the chord ``d = p2 - p1`` and the nodal slopes, so that no sum of terms of size
-``|p| / l_e^2`` cancels to the curvature (:mod:`ancf_casadi.energies`).  Used to measure where the double
+``|p| / l_e^2`` cancels to the curvature (:mod:`ancf_casadi.kernels.energies`).  Used to measure where the double
 kernels and the assembly lose digits (``benchmarks/bench_precision.py``) and in the tests.
 """
 
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..quadrature import tensor_rule
+from ancf_casadi.kernels.quadrature import tensor_rule
 
 _J = np.array([[0.0, 1.0], [-1.0, 0.0]])  # c = r_x^T J r_xx = r_x[0] r_xx[1] - r_x[1] r_xx[0]
 

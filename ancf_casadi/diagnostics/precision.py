@@ -17,7 +17,7 @@ the step criterion, :class:`ancf_casadi.solvers.statics.Newton`).  What fails fi
 LDL^T step in double (second Newton step, tip component) is off by 2 % of itself at 10^4 elements, 30 % at
 2 x 10^4, 5 times its size at 5 x 10^4 and 90 times at 10^5 (against the step from the tangent in extended
 precision), so that plain Newton converges ever more slowly and wanders from
-7 x 10^4 elements on (estimate 3.7).  Where :mod:`ancf_casadi.refine` applies (the planar ``cable``, Newton
+7 x 10^4 elements on (estimate 3.7).  Where :mod:`ancf_casadi.solvers.refine` applies (the planar ``cable``, Newton
 on LDL^T) the step is refined against the tangent in extended precision and 10^5 elements (estimate 10.7)
 converge to the tip of 10^3 elements to 1e-11: the bound is then ``MAX_FLOOR_REFINED``, the largest measured
 mesh, not beyond; for every other element and solver it stays ``MAX_FLOOR``.  Above the bound a static solve
@@ -32,7 +32,7 @@ import warnings
 
 import numpy as np
 
-from .size import SizeWarning
+from ancf_casadi.diagnostics.size import SizeWarning
 
 MAX_FLOOR = 1.5
 MAX_FLOOR_REFINED = 12.0  # 10^5 planar cables (estimate 10.7) measured; beyond, not
@@ -41,7 +41,7 @@ WARN_FLOOR = 0.1
 
 def roundoff_estimate(model) -> float:
     """Estimated round-off floor of the scaled residual (in units of ``E I / L^2``), from one element."""
-    from ..preintegration import select_kernel
+    from ancf_casadi.kernels.preintegration import select_kernel
 
     beam, mat = model.beam, model.material
     kernel = select_kernel(beam.element, mat.law, measure=mat.measure, integration=model.integration)
@@ -54,8 +54,8 @@ def roundoff_estimate(model) -> float:
 
 def refined(model, solver=None) -> bool:
     """Whether the static solve of ``model`` by ``solver`` (``None``: not known yet) refines its Newton step in
-    extended precision (:mod:`ancf_casadi.refine`)."""
-    from ..refine import applies
+    extended precision (:mod:`ancf_casadi.solvers.refine`)."""
+    from ancf_casadi.solvers.refine import applies
 
     if solver is not None and getattr(solver, "linear_solver", None) not in ("auto", "ldl"):
         return False

@@ -24,12 +24,12 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from ..blas import single_threaded
-from ..constraints import Clamp
-from ..fields import PointField
-from ..materials import voigt_strain
-from ..quadrature import tensor_rule
-from ..solvers.ipopt import _scaling
+from ancf_casadi.kernels.blas import single_threaded
+from ancf_casadi.kernels.fields import PointField
+from ancf_casadi.kernels.materials import voigt_strain
+from ancf_casadi.kernels.quadrature import tensor_rule
+from ancf_casadi.model.constraints import Clamp
+from ancf_casadi.solvers.ipopt import _scaling
 
 STRAIN_LIMIT = 0.05
 STRETCH_LIMIT = 1.5
@@ -214,5 +214,5 @@ def assess_state(model, x, lam: float) -> Sanity:
 
 
 def assess(solution) -> Sanity:
-    """The :class:`Sanity` of a :class:`~ancf_casadi.solution.StaticSolution`."""
+    """The :class:`Sanity` of a :class:`~ancf_casadi.results.solution.StaticSolution`."""
     return assess_state(solution.model, solution.x, solution.lam)

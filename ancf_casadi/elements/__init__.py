@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from .base import Element
-from .cable import CABLE
-from .cable3d import CABLE3D
-from .cable5 import CABLE5
-from .ne import NE
-from .ne3d import NE3D
-from .ne3d_eas import NE3D_EAS
-from .ne_ans import NE_ANS
-from .omsh import OMSH
-from .omsh3d import OMSH3D
-from .patsh import PATSH
-from .shen import SHEN
+from ancf_casadi.elements.cable import CABLE
+from ancf_casadi.elements.cable3d import CABLE3D
+from ancf_casadi.elements.cable5 import CABLE5
+from ancf_casadi.elements.ne import NE
+from ancf_casadi.elements.ne3d import NE3D
+from ancf_casadi.elements.ne3d_eas import NE3D_EAS
+from ancf_casadi.elements.ne_ans import NE_ANS
+from ancf_casadi.elements.omsh import OMSH
+from ancf_casadi.elements.omsh3d import OMSH3D
+from ancf_casadi.elements.patsh import PATSH
+from ancf_casadi.elements.shen import SHEN
+from ancf_casadi.kernels.element import Element
 
 ELEMENTS: dict[str, Element] = {
     e.name: e for e in (OMSH, PATSH, NE, SHEN, NE_ANS, CABLE, CABLE5, NE3D, OMSH3D, NE3D_EAS, CABLE3D)

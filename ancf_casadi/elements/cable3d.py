@@ -1,7 +1,7 @@
 """Spatial Euler–Bernoulli ANCF cable element (12 coordinates: r and r_X per node).
 
 The centreline only, cubic Hermite in each of x, y, z; energy of axial strain and exact curvature
-(``EA eps^2 / 2 + EI |kappa|^2 / 2``, :func:`ancf_casadi.energies.euler_bernoulli_3d`), under the Green or
+(``EA eps^2 / 2 + EI |kappa|^2 / 2``, :func:`ancf_casadi.kernels.energies.euler_bernoulli_3d`), under the Green or
 the Reissner measure of the material.  A third of the coordinates of a spatial element with a section.
 
 Where it applies: slender spatial beams whose section never twists — no torsional load, and scenes where
@@ -20,9 +20,9 @@ such a rod has no stiffness at first order against bending out of the plane of a
 The curvature is rational in the coordinates: Gauss 5 x 1 x 1.
 """
 
-from ..energies import euler_bernoulli_3d
-from ..shapes import hermite
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.energies import euler_bernoulli_3d
+from ancf_casadi.kernels.shapes import hermite
 
 
 def _shape(xi, y, z, length, height, width):

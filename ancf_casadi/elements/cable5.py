@@ -6,9 +6,9 @@ constant per element).  Same energy as ``cable``; Gauss 7 x 1.  The most accurat
 for slender beams that bend far (elastica, roll-up).
 """
 
-from ..energies import euler_bernoulli
-from ..shapes import quintic_hermite
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.energies import euler_bernoulli
+from ancf_casadi.kernels.shapes import quintic_hermite
 
 
 def _shape(xi, y, z, length, height, width):

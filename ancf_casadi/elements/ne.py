@@ -5,8 +5,8 @@ interpolated linearly through the height (Eq. 27).  Same polynomial space as Pat
 r_Y(X, +-h/2) = r_Y(X, 0) +- (h/2) r_YY(X, 0).  Gauss 5 x 5 is exact.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def _shape(xi, y, z, length, height, width):

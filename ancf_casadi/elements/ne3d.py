@@ -7,8 +7,8 @@ locks in 3D bending (``ne3d_locking`` measures it; ``ne3d_eas`` removes it).  En
 Gauss 5 x 5 x 5.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def corner_pair(s, size):

@@ -9,8 +9,8 @@ invariant, and the thick-beam behaviour of NE-3D otherwise unchanged.
 
 from dataclasses import replace
 
-from ..energies import EnhancedMode, enhanced_strain
-from .ne3d import NE3D
+from ancf_casadi.elements.ne3d import NE3D
+from ancf_casadi.kernels.energies import EnhancedMode, enhanced_strain
 
 NE3D_EAS = replace(
     NE3D,

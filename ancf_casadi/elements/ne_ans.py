@@ -12,8 +12,8 @@ element keeps NE's behaviour in thick beams (Tables 2, 3, 5).
 
 from dataclasses import replace
 
-from ..energies import AssumedStrain, assumed_strain
-from .ne import NE
+from ancf_casadi.elements.ne import NE
+from ancf_casadi.kernels.energies import AssumedStrain, assumed_strain
 
 NE_ANS = replace(
     NE,

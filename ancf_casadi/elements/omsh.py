@@ -5,8 +5,8 @@ is the origin of its Poisson locking (paper Eq. 5).  Energy integrand: degree 8 
 is exact.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def _shape(xi, y, z, length, height, width):

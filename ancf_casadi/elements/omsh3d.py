@@ -4,8 +4,8 @@ The spatial Omar–Shabana kinematics: r_Y and r_Z constant over the section, li
 Energy degree 8 in X, 4 in Y and Z: Gauss 5 x 3 x 3.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def _shape(xi, y, z, length, height, width):

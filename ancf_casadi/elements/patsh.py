@@ -4,8 +4,8 @@ r(X, Y) spans the polynomial space of Eq. 8, quadratic in Y, so eps_y varies lin
 Energy integrand: degree 8 in X and in Y -> Gauss 5 x 5 is exact.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def _shape(xi, y, z, length, height, width):

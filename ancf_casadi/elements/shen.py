@@ -4,8 +4,8 @@ Per node: r, r_X, r_Y, r_Z, r_YY, r_YZ, r_ZZ; complete quadratic over the sectio
 Poisson contraction and the anticlastic curvature of bending are representable.  Gauss 5 x 5 x 5 is exact.
 """
 
-from ..shapes import hermite, linear
-from .base import Element
+from ancf_casadi.kernels.element import Element
+from ancf_casadi.kernels.shapes import hermite, linear
 
 
 def _shape(xi, y, z, length, height, width):

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..blas import single_threaded
-from ..model import Model
-from ..progress import Progress
-from ..results import displacement_table, pad3
-from ..solution import Status
-from .statics import Ipopt, Newton, _scaling
+from ancf_casadi.kernels.blas import single_threaded
+from ancf_casadi.model.model import Model
+from ancf_casadi.model.points import pad3
+from ancf_casadi.progress import Progress
+from ancf_casadi.results.records import displacement_table
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.statics import Ipopt, Newton, _scaling
 
 log = logging.getLogger(__name__)
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..solution import Status, StepResult
+from ancf_casadi.results.solution import Status, StepResult
 
 
 def _scaling(model) -> tuple[np.ndarray, float]:
@@ -161,7 +161,7 @@ class PreparedIpopt:
         # the polish: LDL^T for the symmetric tangent of conservative loads, as Newton (the sparse LU, with its
         # pivoting and symbolic analysis each call, was a quarter of IPOPT's solve at 10^4 cable elements); the
         # LU where the loads are not conservative, and where LDL^T fails
-        from .statics import _step_function
+        from ancf_casadi.solvers.statics import _step_function
 
         self.step = _step_function(model, "ldl") if model.conservative else f.newton_step
         z = ca.MX.sym("z", model.n_free)

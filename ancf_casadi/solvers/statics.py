@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..assembly import STATIC_INPUTS
-from ..compiled import FastCall
-from ..model import Model
-from ..refine import refined_step
-from ..solution import SolveError, StaticSolution, Status, StepResult
-from .ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
+from ancf_casadi.assembly.functions import STATIC_INPUTS
+from ancf_casadi.kernels.compiled import FastCall
+from ancf_casadi.model.model import Model
+from ancf_casadi.results.solution import SolveError, StaticSolution, Status, StepResult
+from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
+from ancf_casadi.solvers.refine import refined_step
 
 __all__ = ["Ipopt", "Newton", "PreparedIpopt", "PreparedNewton", "Stepping", "roundoff_floor", "solve_static"]
 
@@ -108,7 +108,7 @@ class PreparedNewton:
     s: float = field(init=False)
 
     def __post_init__(self):
-        from ..diagnostics import roundoff_estimate
+        from ancf_casadi.diagnostics import roundoff_estimate
 
         self.d, self.s = _scaling(self.model)
         solver = self.options.linear_solver
@@ -125,7 +125,9 @@ class PreparedNewton:
         except (AttributeError, ValueError, RuntimeError, IndexError):  # a model the one-element estimate cannot read
             self.floor = 0.0
         self._accept = max(self.options.tol, STEP_RESIDUAL_BOUND, self.floor)
-        if solver == "ldl":  # long slender cable meshes: the step refined in extended precision (ancf_casadi.refine)
+        if (
+            solver == "ldl"
+        ):  # long slender cable meshes: the step refined in extended precision (ancf_casadi.solvers.refine)
             self.step = refined_step(self.model, self.step, self.floor)
 
     def _norm(self, r) -> float:
@@ -283,7 +285,7 @@ def solve_static(
     :class:`StaticSolution`; raises :class:`SolveError` (carrying the partial solution) on failure unless
     ``raise_on_failure`` is false.  ``prepared`` reuses a solver prepared for this model.
     """
-    from .. import diagnostics
+    from ancf_casadi import diagnostics
 
     solver = Ipopt() if solver is None else solver
     stepping = Stepping() if stepping is None else stepping

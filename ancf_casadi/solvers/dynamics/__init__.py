@@ -18,19 +18,19 @@ the others refuse it) and ``Rayleigh`` damping; :func:`highest_frequency` is the
 steps.
 """
 
-from .alpha import HHT, GeneralizedAlpha, Newmark
-from .base import Integrator, Newton, NewtonFunctions, NumericFunction, State, Step, Stepper
-from .bdf2 import BDF2
-from .modal import highest_frequency
-from .moments import MomentTracker
-from .options import Adaptive, Rayleigh
-from .radau import RadauIIA
-from .registry import INTEGRATORS, integrator_from_options, integrator_options
-from .rk4 import RK4
-from .simulate import simulate
-from .system import System
-from .trajectory import Trajectory
-from .whole import trajectory_function
+from ancf_casadi.solvers.dynamics.alpha import HHT, GeneralizedAlpha, Newmark
+from ancf_casadi.solvers.dynamics.base import Integrator, Newton, NewtonFunctions, NumericFunction, State, Step, Stepper
+from ancf_casadi.solvers.dynamics.bdf2 import BDF2
+from ancf_casadi.solvers.dynamics.modal import highest_frequency
+from ancf_casadi.solvers.dynamics.moments import MomentTracker
+from ancf_casadi.solvers.dynamics.options import Adaptive, Rayleigh
+from ancf_casadi.solvers.dynamics.radau import RadauIIA
+from ancf_casadi.solvers.dynamics.registry import INTEGRATORS, integrator_from_options, integrator_options
+from ancf_casadi.solvers.dynamics.rk4 import RK4
+from ancf_casadi.solvers.dynamics.simulate import simulate
+from ancf_casadi.solvers.dynamics.system import System
+from ancf_casadi.solvers.dynamics.trajectory import Trajectory
+from ancf_casadi.solvers.dynamics.whole import trajectory_function
 
 __all__ = [
     "Adaptive",

@@ -11,11 +11,11 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ...solution import Status
-from .base import COMPILED_LINSOL, Newton, NewtonFunctions, State, Step
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics.base import COMPILED_LINSOL, Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 
 def update(x1, x0, v0, a0, h, beta, gamma):

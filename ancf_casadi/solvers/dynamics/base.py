@@ -10,15 +10,15 @@ from typing import TYPE_CHECKING, Protocol
 import casadi as ca
 import numpy as np
 
-from ...blas import single_threaded
-from ...compiled import COMPILED, INTERPRETED, CompileOptions, compile_functions
-from ...solution import Status
+from ancf_casadi.kernels.blas import single_threaded
+from ancf_casadi.kernels.compiled import COMPILED, INTERPRETED, CompileOptions, compile_functions
+from ancf_casadi.results.solution import Status
 
 # the linear solve of a compiled step: code-generatable (csparse is not); see benchmarks/README.md
 COMPILED_LINSOL = "qr"
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,7 @@ class NewtonFunctions:
     modified Newton, the residual alone and the dense Jacobian, sharing the input buffers.  Input 0 is the
     unknown.
 
-    With ``compiled`` (the model's :class:`~ancf_casadi.compiled.CompileOptions`) the three Functions are
+    With ``compiled`` (the model's :class:`~ancf_casadi.kernels.compiled.CompileOptions`) the three Functions are
     generated as C in one library (cached on disk) and the linear solve is ``linsol``, by default casadi's
     sparse QR (``csparse`` cannot be generated; ``ldl`` needs a symmetric Jacobian); where compiling fails
     they run interpreted with the sparse LU.  ``path`` says which ran, ``compile_s`` what compiling cost
@@ -160,7 +160,7 @@ class NewtonFunctions:
     def residual_function(self) -> ca.Function:
         """The residual Function for graphs that differentiate it (rootfinders, optimal control): the
         interpreted one, compiled or not.  The compiled library ships no derivatives, and wrapped with the
-        interpreted derivatives (:func:`~ancf_casadi.compiled.with_derivatives`) an optimal control's exact
+        interpreted derivatives (:func:`~ancf_casadi.kernels.compiled.with_derivatives`) an optimal control's exact
         Hessians ran 40x slower than on the interpreted residual (the full Jacobian w.r.t. every input)."""
         return self._interpreted_residual
 

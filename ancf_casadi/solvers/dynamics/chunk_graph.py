@@ -27,13 +27,13 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ...compiled import INTERPRETED, CompileOptions, compile_function
-from .alpha import step_graph, update
-from .band import band_functions, find_blocks
-from .base import SAFE_STEPS, NumericFunction
+from ancf_casadi.kernels.compiled import INTERPRETED, CompileOptions, compile_function
+from ancf_casadi.solvers.dynamics.alpha import step_graph, update
+from ancf_casadi.solvers.dynamics.band import band_functions, find_blocks
+from ancf_casadi.solvers.dynamics.base import SAFE_STEPS, NumericFunction
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 SX_FACTOR_MAX = 600  # unknowns up to which the LDL^T factors are generated as straight-line code
 NZ = 5  # blocks of the state in a chunk: x, v, a, f and the acceleration before (and the step before)
@@ -63,7 +63,7 @@ class ChunkFunctions:
 
 def unsupported(system: System) -> str:
     """Why a chunk cannot run ``system`` ("" when it can)."""
-    from .alpha import AlphaStepper
+    from ancf_casadi.solvers.dynamics.alpha import AlphaStepper
 
     if not isinstance(system.stepper, AlphaStepper):
         return f"integrator {system.integrator.name!r} is not of the alpha family"

@@ -16,14 +16,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...compiled import COMPILED
-from ...solution import Status
-from .base import Newton, State
-from .chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
-from .substeps import split_step
+from ancf_casadi.kernels.compiled import COMPILED
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics.base import Newton, State
+from ancf_casadi.solvers.dynamics.chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
+from ancf_casadi.solvers.dynamics.substeps import split_step
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 CHUNKED, PER_STEP = "chunked", "per_step"
 TIME_LOOPS = ("auto", CHUNKED, PER_STEP)

@@ -8,10 +8,10 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from . import calls
+from ancf_casadi.solvers.dynamics import calls
 
 if TYPE_CHECKING:
-    from ...model import Model
+    from ancf_casadi.model.model import Model
 
 
 def highest_frequency(model: Model) -> float:

@@ -14,11 +14,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...loads import PointMoment
-from ...rotation import gradient_operators
+from ancf_casadi.model.loads import PointMoment
+from ancf_casadi.model.rotation import gradient_operators
 
 if TYPE_CHECKING:
-    from ...model import Model
+    from ancf_casadi.model.model import Model
 
 
 @dataclass

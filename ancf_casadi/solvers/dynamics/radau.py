@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ...solution import Status
-from .base import Newton, NewtonFunctions, State, Step
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics.base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 S6 = 6**0.5
 C = ((4 - S6) / 10, (4 + S6) / 10, 1.0)

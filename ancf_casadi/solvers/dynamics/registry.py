@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .alpha import HHT, GeneralizedAlpha, Newmark
-from .bdf2 import BDF2
-from .radau import RadauIIA
-from .rk4 import RK4
+from ancf_casadi.solvers.dynamics.alpha import HHT, GeneralizedAlpha, Newmark
+from ancf_casadi.solvers.dynamics.bdf2 import BDF2
+from ancf_casadi.solvers.dynamics.radau import RadauIIA
+from ancf_casadi.solvers.dynamics.rk4 import RK4
 
 INTEGRATORS: dict[str, Any] = {
     "generalized_alpha": GeneralizedAlpha,

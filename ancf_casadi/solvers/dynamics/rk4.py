@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...solution import Status
-from .base import Newton, State, Step
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics.base import Newton, State, Step
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 
 class RK4Stepper:

@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .base import NewtonFunctions
+from ancf_casadi.solvers.dynamics.base import NewtonFunctions
 
 
 class RunParams:

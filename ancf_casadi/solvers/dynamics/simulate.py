@@ -9,20 +9,20 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ...progress import Progress
-from ...solution import Status
-from . import chunked
-from .alpha import GeneralizedAlpha
-from .base import Integrator, Newton
-from .moments import MomentTracker
-from .options import Adaptive, Rayleigh
-from .run_params import RunParams
-from .substeps import check_halvings, split_step
-from .system import System
-from .trajectory import Trajectory
+from ancf_casadi.progress import Progress
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics import chunked
+from ancf_casadi.solvers.dynamics.alpha import GeneralizedAlpha
+from ancf_casadi.solvers.dynamics.base import Integrator, Newton
+from ancf_casadi.solvers.dynamics.moments import MomentTracker
+from ancf_casadi.solvers.dynamics.options import Adaptive, Rayleigh
+from ancf_casadi.solvers.dynamics.run_params import RunParams
+from ancf_casadi.solvers.dynamics.substeps import check_halvings, split_step
+from ancf_casadi.solvers.dynamics.system import System
+from ancf_casadi.solvers.dynamics.trajectory import Trajectory
 
 if TYPE_CHECKING:
-    from ...model import Model
+    from ancf_casadi.model.model import Model
 
 
 def _check(model, integrator, t_end, dt, adaptive, damping, system, newton_tol, max_iter, store_every) -> None:

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ...solution import Status
-from .base import Newton, State, Step, Stepper
+from ancf_casadi.results.solution import Status
+from ancf_casadi.solvers.dynamics.base import Newton, State, Step, Stepper
 
 MAX_HALVINGS = 10
 

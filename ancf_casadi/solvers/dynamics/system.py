@@ -10,16 +10,16 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ...compiled import INTERPRETED, CompileOptions
-from . import calls
-from .base import NumericFunction
-from .chunk_graph import ChunkFunctions, build_chunk
-from .moments import MomentTracker
-from .options import Rayleigh
+from ancf_casadi.kernels.compiled import INTERPRETED, CompileOptions
+from ancf_casadi.solvers.dynamics import calls
+from ancf_casadi.solvers.dynamics.base import NumericFunction
+from ancf_casadi.solvers.dynamics.chunk_graph import ChunkFunctions, build_chunk
+from ancf_casadi.solvers.dynamics.moments import MomentTracker
+from ancf_casadi.solvers.dynamics.options import Rayleigh
 
 if TYPE_CHECKING:
-    from ...model import Model
-    from .base import Integrator
+    from ancf_casadi.model.model import Model
+    from ancf_casadi.solvers.dynamics.base import Integrator
 
 
 class System:

@@ -10,10 +10,10 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from .alpha import AlphaStepper, update
+from ancf_casadi.solvers.dynamics.alpha import AlphaStepper, update
 
 if TYPE_CHECKING:
-    from .system import System
+    from ancf_casadi.solvers.dynamics.system import System
 
 
 def trajectory_function(system: System, steps: int, dt: float, tol: float = 1e-10, max_iter: int = 25) -> ca.Function:

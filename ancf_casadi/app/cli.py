@@ -1,0 +1,324 @@
+"""The ``ancf-casadi`` command line: list elements, run studies, solve scene files.
+
+User errors print one line on stderr naming the offending key or value and exit with status 2, having
+written nothing; a solver that does not converge exits with status 1 and says its status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ancf_casadi.app.auto import AutoModel
+from ancf_casadi.app.auto import apply as apply_choice
+from ancf_casadi.app.outdir import OutError, check_out
+from ancf_casadi.app.study_command import cmd_study
+from ancf_casadi.elements import ELEMENTS
+from ancf_casadi.model.points import pad3, point
+from ancf_casadi.results.pictures import PictureOptions, frame_indices, write_outputs
+from ancf_casadi.results.records import summary
+from ancf_casadi.results.solution import SolveError, StaticSolution, Status
+
+log = logging.getLogger(__name__)
+
+
+def _fail(message: str, code: int = 2) -> int:
+    sys.stderr.write(f"ancf-casadi: error: {message}\n")
+    return code
+
+
+def cmd_elements(args) -> int:
+    rows = [e.summary() for e in ELEMENTS.values()]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    for r in rows:
+        print(
+            f"{r['name']:<8} {r['dim']}D  {r['n_coordinates']:>3} coords  {', '.join(r['coordinates_per_node']):<40} "
+            f"{r['description']}"
+        )
+    return 0
+
+
+def result_dict(sol: StaticSolution) -> dict:
+    """The result record of a static solution."""
+    return summary(sol.model, sol.q, sol.status, sol.detail) | {
+        "lambda": sol.lam,
+        "iterations": sol.iterations,
+        "build_s": sol.build_s,
+        "solve_s": sol.solve_s,
+    }
+
+
+def _path_result(path, monitor: float | None = None) -> tuple[dict, list[dict]]:
+    m = path.model
+    rows = path.table(monitor)
+    last = rows[-1]
+    result = summary(m, m.full(path.points[-1].x), path.status, path.detail, monitor)
+    result["tip"]["displacement"] = [last["tip_ux"], last["tip_uy"], last["tip_uz"]]
+    return result | {
+        "lambda": last["lambda"],
+        "points": len(rows),
+        "events": [{"kind": e.kind.value, "lambda": e.lam} for e in path.events],
+        "method": path.method,
+        "build_s": path.build_s,
+        "solve_s": path.solve_s,
+    }, rows
+
+
+def _run_dynamic(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
+    """Integrate, writing trajectory.csv as it goes (a failed run keeps what it computed)."""
+    from ancf_casadi.solvers.dynamics import simulate
+
+    m = scene.model
+    out.mkdir(parents=True, exist_ok=True)
+    fh = (out / "trajectory.csv").open("w")
+    fh.write("t,tip_x,tip_y,tip_z,kinetic,strain,potential,total\n")
+
+    def write(row):
+        (tip,), _ = point(m.dofs, m.full_at(row["x"], row["t"]), [m.beam.length])
+        tip = pad3(tip)
+        fh.write(
+            f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
+            f"{row['strain']:.10g},{row['potential']:.10g},{row['total']:.10g}\n"
+        )
+        fh.flush()
+
+    try:
+        tr = simulate(
+            m,
+            a.integrator,
+            t_end=a.t_end,
+            dt=a.dt,
+            x0=x0,
+            damping=a.damping,
+            adaptive=a.adaptive,
+            on_store=write,
+            progress=None,
+            halvings=a.halvings,
+        )
+    finally:
+        fh.close()
+    result = summary(m, tr.q(len(tr.t) - 1), tr.status, tr.detail) | {
+        "t": float(tr.t[-1]),
+        "integrator": tr.integrator,
+        "steps": tr.steps,
+        "newton_iterations": tr.newton_iterations,
+        "build_s": tr.build_s,
+        "solve_s": tr.wall_s,
+    }
+    if pics is not None and (pics.animate or pics.vtk):
+        frames = frame_indices(len(tr.t), pics.max_frames)
+        _draw(out, m, [tr.q(k) for k in frames], tr.t[frames], "dynamic", pics, "")
+    _write_result(out, result, caught, chosen)
+    if not tr.ok:
+        sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
+        return 1
+    return 0
+
+
+def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str) -> None:
+    """The pictures of a run (:mod:`ancf_casadi.results.pictures`); one that fails is a warning, never a status."""
+    try:
+        _, lines = write_outputs(out, model, qs, keys, kind, pics, title)
+    except Exception as exc:  # noqa: BLE001 - drawing must not change the outcome of a solve
+        lines = [f"pictures: not written ({type(exc).__name__}: {_first_line(exc)})"]
+    for line in lines:
+        warnings.warn(line, stacklevel=2)
+
+
+def _picture_options(args, analysis) -> PictureOptions:
+    """The pictures asked for on the command line; frames (animation, VTK) need a path or a dynamic run."""
+    from ancf_casadi.app.scene import StaticAnalysis
+
+    for flag in ("animate", "vtk"):
+        if getattr(args, flag, False) and isinstance(analysis, StaticAnalysis):
+            raise ValueError(f"{flag}: a static analysis has one state, no frames; give a path or dynamic scene")
+    return PictureOptions(
+        png=not getattr(args, "no_png", False),
+        path_shapes=getattr(args, "path_shapes", False),
+        animate=bool(getattr(args, "animate", None)),
+        video=getattr(args, "animate", None) or "gif",
+        vtk=getattr(args, "vtk", False),
+        max_frames=getattr(args, "max_frames", 200),
+    )
+
+
+def _write_result(out: Path, result: dict, caught: list, chosen: dict | None = None) -> None:
+    if chosen is not None:
+        result["model"] = chosen
+        result["estimated_error"] = {"value": chosen["estimated_error"], "refers_to": chosen.get("quantity", "tip")}
+    result["warnings"] = list(dict.fromkeys([*result.get("warnings", []), *(str(w.message) for w in caught)]))
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "result.json").write_text(json.dumps(result, indent=2))
+    for w in result["warnings"]:
+        sys.stderr.write(f"ancf-casadi: warning: {w}\n")
+    print(out / "result.json")
+
+
+def _failed_record(model, status: Status, detail: str) -> dict:
+    return summary(model, model.full(np.zeros(model.n_free)), status, detail)
+
+
+def cmd_solve(args) -> int:
+    from ancf_casadi.app.scene import DynamicAnalysis, PathAnalysis, SceneError, load_scene
+
+    out = Path(args.out)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            scene = load_scene(args.scene)
+            check_out(out)
+        except (SceneError, OutError) as exc:
+            return _fail(str(exc))
+        try:
+            pics = _picture_options(args, scene.analysis)
+        except ValueError as exc:
+            return _fail(str(exc))
+        request = scene.auto
+        if args.tol is not None or args.rtol is not None:
+            try:
+                request = AutoModel(args.tol, args.rtol)
+            except ValueError as exc:
+                return _fail(str(exc))
+        chosen = None
+        if request is not None:
+            try:
+                scene, chosen = apply_choice(scene, request)
+            except ValueError as exc:
+                return _fail(f"model: {exc}")
+        try:
+            x0 = scene.start()
+        except SolveError as exc:
+            _write_result(out, _failed_record(scene.model, exc.status, f"preload: {exc}"), caught)
+            sys.stderr.write(f"ancf-casadi: the preload's solve failed: {exc}\n")
+            return 1
+        a = scene.analysis
+        try:
+            if isinstance(a, DynamicAnalysis):
+                return _run_dynamic(scene, a, x0, out, caught, chosen, pics)
+            if isinstance(a, PathAnalysis):
+                return _run_path(scene, a, x0, out, caught, chosen, pics)
+            return _run_static(scene, a, x0, out, caught, chosen, pics)
+        except Exception as exc:  # a defect, not a user error: say so in one line and keep a status
+            log.debug("unexpected failure", exc_info=True)
+            _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
+            sys.stderr.write(f"ancf-casadi: internal error ({type(exc).__name__}): {_first_line(exc)}\n")
+            return 1
+
+
+def _first_line(exc: BaseException) -> str:
+    lines = str(exc).strip().splitlines()
+    return lines[0] if lines else type(exc).__name__
+
+
+def _run_path(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
+    from ancf_casadi.solvers.continuation import continue_path
+
+    path = continue_path(scene.model, a.method, lam_end=a.lambda_end, x0=x0)
+    result, rows = _path_result(path, a.monitor)
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "path.csv").open("w") as fh:
+        fh.write("lambda,tip_ux,tip_uy,tip_uz,tip_rotation,stable\n")
+        for r in rows:
+            fh.write(
+                f"{r['lambda']:.12g},{r['tip_ux']:.12g},{r['tip_uy']:.12g},{r['tip_uz']:.12g},"
+                f"{r['tip_rotation']:.12g},{str(r['stable']).lower()}\n"
+            )
+    m = scene.model
+    title = f"{m.beam.element.name}, {m.beam.n_elements} elements, {path.method} path"
+    _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pics or PictureOptions(), title)
+    _write_result(out, result, caught, chosen)
+    if not path.status.ok:
+        sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
+        return 1
+    return 0
+
+
+def _run_static(
+    scene, a, x0, out: Path, caught: list, chosen: dict | None = None, pics: PictureOptions | None = None
+) -> int:
+    from dataclasses import replace
+
+    from ancf_casadi.app.scene import time_budget
+    from ancf_casadi.solvers.statics import Ipopt, Stepping, solve_static
+
+    budget = time_budget(scene.model, a)
+    solver = replace(a.solver, max_time=min(a.solver.max_time, budget / 4)) if isinstance(a.solver, Ipopt) else a.solver
+    try:
+        sol = solve_static(
+            scene.model, solver, lam=a.lambda_end, steps=a.steps, x0=x0, stepping=Stepping(max_time=budget)
+        )
+        code = 0
+    except SolveError as exc:
+        sol, code = exc.solution, 1
+        sys.stderr.write(f"ancf-casadi: solver did not converge: {exc}\n")
+    result = result_dict(sol)
+    if not all(np.isfinite(result["tip"]["position"])):
+        result["status"] = Status.DIVERGED.value
+        code = 1
+    elif code == 0:
+        result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
+    title = f"{sol.model.beam.element.name}, {sol.model.beam.n_elements} elements, λ = {sol.lam:g}"
+    _draw(out, sol.model, [sol.q], None, "static", pics or PictureOptions(), title)
+    _write_result(out, result, caught, chosen)
+    return code
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ancf-casadi", description="ANCF beams on CasADi")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("elements", help="list every element")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_elements)
+    p = sub.add_parser("study", help="run a study (tables and figures); NAME = paper (the paper's examples) or all")
+    p.add_argument("name", nargs="?")
+    p.add_argument("--list", action="store_true")
+    p.add_argument("--out", default="ancf-out")
+    p.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
+    p.set_defaults(func=cmd_study)
+    p = sub.add_parser("solve", help="run a scene file")
+    p.add_argument("scene")
+    p.add_argument("--tol", type=float, help="choose element and mesh so that the tip's estimated error is below TOL m")
+    p.add_argument("--rtol", type=float, help="the same, relative to the tip displacement")
+    p.add_argument("--out", default="ancf-out")
+    p.add_argument("--no-png", action="store_true", help="do not draw shape.png (shape.csv is always written)")
+    p.add_argument("--path-shapes", action="store_true", help="path: path_shapes.csv, the centreline at every point")
+    p.add_argument(
+        "--animate",
+        nargs="?",
+        const="gif",
+        choices=("gif", "mp4"),
+        help="dynamic or path: animation.gif (or animation.mp4, which needs ffmpeg) of the centreline",
+    )
+    p.add_argument("--vtk", action="store_true", help="dynamic or path: frames.pvd and frames/*.vtp for ParaView")
+    p.add_argument(
+        "--max-frames", type=int, default=200, help="at most this many frames in the animation and VTK series"
+    )
+    p.set_defaults(func=cmd_solve)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except BrokenPipeError:  # the reader went away (``ancf-casadi elements --json | head``): not an error
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,119 @@
+"""Solutions with a status whose members carry their messages."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ancf_casadi.results.records import displacement_table, point_record
+
+if TYPE_CHECKING:
+    from ancf_casadi.model.model import Model
+
+
+class Status(enum.Enum):
+    CONVERGED = "converged"
+    MAX_ITERATIONS = "max_iterations"
+    DIVERGED = "diverged"
+    NEWTON_FAILED = "newton_failed"
+    STEP_TOO_SMALL = "step_too_small"
+    SOLVER_ERROR = "solver_error"
+
+    @property
+    def message(self) -> str:
+        return {
+            Status.CONVERGED: "converged to the requested tolerance",
+            Status.MAX_ITERATIONS: "stopped at the iteration limit before reaching the tolerance",
+            Status.DIVERGED: "diverged (non-finite or growing residual)",
+            Status.NEWTON_FAILED: "the Newton iteration of a time step did not converge",
+            Status.STEP_TOO_SMALL: "the load step was halved to its minimum without a converged solve",
+            Status.SOLVER_ERROR: "the solver reported an error",
+        }[self]
+
+    @property
+    def ok(self) -> bool:
+        return self is Status.CONVERGED
+
+
+class SolveError(RuntimeError):
+    """A solve that did not converge; ``solution`` holds what was reached."""
+
+    def __init__(self, status: Status, detail: str, solution=None):
+        super().__init__(f"{status.value}: {status.message}{'; ' + detail if detail else ''}")
+        self.status = status
+        self.solution = solution
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One corrector solve at a fixed load factor."""
+
+    x: np.ndarray
+    status: Status
+    iterations: int
+    detail: str = ""
+    history: tuple[np.ndarray, ...] = ()
+    criterion: str = ""  # what accepted a converged solve: "residual", "step", "stalled step" ("" otherwise)
+    residual: float = float("nan")  # the scaled residual at the end (units of E I / L^2)
+
+
+@dataclass(frozen=True)
+class StaticSolution:
+    """An equilibrium of ``model`` at load factor ``lam``."""
+
+    model: Model
+    x: np.ndarray
+    lam: float
+    status: Status
+    iterations: int
+    build_s: float
+    solve_s: float
+    load_steps: tuple[float, ...] = ()
+    history: tuple[np.ndarray, ...] = field(default=(), repr=False)
+    detail: str = ""
+    # how the last load step was accepted: on the "residual" (below tol), or on the Newton "step" (or a
+    # "stalled step") where the residual's round-off floor (``residual_floor``, scaled, about) exceeds tol
+    criterion: str = ""
+    residual: float = float("nan")
+    residual_floor: float = float("nan")
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.model.full(self.x)
+
+    @cached_property
+    def sanity(self):
+        """Largest strain, stability and warnings (:func:`ancf_casadi.diagnostics.assess`, computed once)."""
+        from ancf_casadi.diagnostics import assess
+
+        return assess(self)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.sanity.warnings
+
+    @property
+    def max_strain(self) -> float:
+        return self.sanity.max_strain
+
+    @property
+    def stable(self) -> bool:
+        return self.sanity.stable
+
+    def point(self, x: float, member: str | None = None) -> dict:
+        """Position, displacement and rotation (rad, of r_X in the X–Y plane, unwrapped from the root) at X
+        (of ``member`` in a structure)."""
+        return point_record(self.model, self.q, x, member)
+
+    def tip(self, member: str | None = None) -> dict:
+        """The point at the end of ``member`` (default: the beam, or the last member of a structure)."""
+        member = self.model.tip_member if member is None else member
+        return self.point(self.model.dofs.member(member).beam.length, member)
+
+    def history_points(self, x: float, member: str | None = None) -> np.ndarray:
+        """Displacement of the centreline point X at every recorded iteration, (n_iter, dim)."""
+        return displacement_table(self.model, [self.model.full(h) for h in self.history], x, member)[0]
