@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.analytic.rod import Rod, _shooting
+from ancf_casadi.analytic.rod import Rod, shooting_graphs
 
 
 class Support(enum.Enum):
@@ -170,7 +170,7 @@ def chain_graphs(chain: PlanarChain) -> ChainGraphs:
     count = 1
     theta_ref = chain.start_angle
     for i, (seg, steps) in enumerate(zip(chain.segments, chain.segment_steps(), strict=True)):
-        path = _shooting(seg.measure, seg.GA is not None, seg.GJ is not None, steps)[1]
+        path = shooting_graphs(seg.measure, seg.GA is not None, seg.GJ is not None, steps)[1]
         states = path(R.T @ m, _params(seg, R.T @ n))[0]
         shapes.append(ca.repmat(r, 1, steps) + R @ states[0:3, 1:])
         count += steps

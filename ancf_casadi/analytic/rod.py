@@ -193,8 +193,19 @@ def _strains(measure: RodMeasure, shear: bool, torsion: bool, n_m, m_m, p):
 
 
 @cache
-def _shooting(measure: RodMeasure, shear: bool, torsion: bool, steps: int) -> tuple[ca.Function, ca.Function]:
-    """(residual and Jacobian of the shooting map, trajectory) as casadi Functions of (m0, p, M)."""
+def shooting_graphs(measure: RodMeasure, shear: bool, torsion: bool, steps: int) -> tuple[ca.Function, ca.Function]:
+    """The shooting graphs of a clamped rod, integrated from the root by ``steps`` RK4 steps (built once per
+    argument tuple).
+
+    ``shear`` and ``torsion`` say whether the rod has a finite GA and GJ.  Both graphs take the root moment
+    ``m0`` (3, in the root frame) and the parameter vector ``p = [L, EA, GA, GJ, EI_y, EI_z, K0 (3), P (3)]``
+    (``P`` the dead tip force in the root frame; any value stands for a rigid GA or GJ, which is not read).
+
+    Returns:
+        ``shoot(m0, p, M) -> (res, d res / d m0)``: the tip moment's mismatch with ``M`` and its Jacobian;
+        ``path(m0, p) -> (states, strains)``: the states ``[r (3), R (9, column-major), m (3)]`` at the
+        ``steps + 1`` stations (15, steps + 1), and the material strains ``[Gamma (3), K (3)]`` there (6, steps + 1).
+    """
     y = ca.SX.sym("y", 15)  # r (3), R (9, column-major), m (3)
     p = ca.SX.sym("p", _NP)
     force = p[9:12]
@@ -252,7 +263,7 @@ def solve_rod(rod: Rod, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), steps: in
         raise ValueError(f"steps: must be a positive integer, got {steps!r}")
     P = _vector3("force", force, planar_scalar=False)
     M = _vector3("moment", moment, planar_scalar=True)
-    shoot, path = _shooting(rod.measure, rod.GA is not None, rod.GJ is not None, steps)
+    shoot, path = shooting_graphs(rod.measure, rod.GA is not None, rod.GJ is not None, steps)
     scale = max(float(np.linalg.norm(M)) + float(np.linalg.norm(P)) * rod.length, rod.EI_z / rod.length)
     # initial guess: the root moment of the straight (reference) rod under the full load
     tip_ref = reference_centreline(rod, 1)[-1]
