@@ -19,25 +19,31 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cache
-from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from ancf_casadi.assembly.scatter import Scatter, index_dm, sparse_dm
+from ancf_casadi.assembly.source import AssemblySource
+from ancf_casadi.kernels.compiled import CompiledKernel, CompileOptions, compile_kernel, disabled_by_env
 from ancf_casadi.kernels.fields import volume_factors
 from ancf_casadi.kernels.kernel import Kernel
 from ancf_casadi.kernels.preintegration import select_kernel
 from ancf_casadi.kernels.quadrature import tensor_rule
+from ancf_casadi.kernels.shapes import expand, shape_values
 from ancf_casadi.model.context import AssemblyContext
 from ancf_casadi.model.dofs import DofMap
 
-__all__ = ["ModelFunctions", "Scatter", "coordinate_maps", "mass_matrix", "model_functions", "sparse_dm"]
-from ancf_casadi.kernels.shapes import expand, shape_values
-
-if TYPE_CHECKING:
-    from ancf_casadi.kernels.compiled import CompiledKernel, CompileOptions
-    from ancf_casadi.model.model import Model
+__all__ = [
+    "AssemblySource",
+    "ModelFunctions",
+    "Scatter",
+    "compiled_kernel",
+    "coordinate_maps",
+    "mass_matrix",
+    "model_functions",
+    "sparse_dm",
+]
 
 STATIC_INPUTS = ("x", "lam", "mat", "t", "p")
 UP_INPUTS = ("x", "up", "lam", "mat", "t", "p")
@@ -122,18 +128,16 @@ def _function(name: str, inputs: list, outputs: list, in_names, out_names, p_def
     return ca.Function(name, inputs, outputs, list(in_names), out_names, {"default_in": defaults})
 
 
-def _compiled_kernel(kernel: Kernel, options: CompileOptions) -> CompiledKernel:
-    """The kernel compiled with ``options``, keyed and loaded once per process and setting (keying serialises
-    the kernel's Functions: 0.03-0.08 s for a planar element, paid by every model otherwise)."""
-    from ancf_casadi.kernels.compiled import disabled_by_env
-
+def compiled_kernel(kernel: Kernel, options: CompileOptions) -> CompiledKernel:
+    """The element kernel compiled with ``options`` (:func:`ancf_casadi.kernels.compiled.compile_kernel`), keyed
+    and loaded once per process and setting: the options, ``ANCF_CASADI_NO_COMPILE``, the cache folder and the
+    compiler (keying serialises the kernel's Functions: 0.03-0.08 s for a planar element, paid by every model
+    otherwise).  The models of a process that share a kernel share its compiled form."""
     return _compiled_kernel_once(kernel, options, disabled_by_env(), str(options.cache_path()), options.compiler_name())
 
 
 @cache
 def _compiled_kernel_once(kernel: Kernel, options: CompileOptions, *setting: object) -> CompiledKernel:
-    from ancf_casadi.kernels.compiled import compile_kernel
-
     return compile_kernel(kernel, options)
 
 
@@ -146,7 +150,7 @@ MAP_CHUNK = 4096
 SX_LOAD_NODES = 0
 
 
-def _loads(model: Model, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tuple[ca.MX, ca.MX, ca.MX]:
+def _loads(model: AssemblySource, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tuple[ca.MX, ca.MX, ca.MX]:
     """(work W, generalised load dW/dx + P^T Q, its Jacobian) of the model's loads at ``q = q(x, up)``.
 
     The loads graph (the unwrapped angle of a tip moment visits every node: 2000 MX nodes at 100 elements) is
@@ -176,7 +180,7 @@ def _loads(model: Model, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.DM) -> tu
     return ca.densify(work), P.T @ g, P.T @ J @ P
 
 
-def _load_terms(model: Model, q, t, p) -> tuple[ca.MX, ca.MX]:
+def _load_terms(model: AssemblySource, q, t, p) -> tuple[ca.MX, ca.MX]:
     """(work, generalised force over all coordinates) of the loads, each through the assembly context."""
     ctx = AssemblyContext(model.dofs, q, model.material, t, p, model.parameters)
     work: ca.MX = ca.MX(0)
@@ -189,7 +193,7 @@ def _load_terms(model: Model, q, t, p) -> tuple[ca.MX, ca.MX]:
     return work, force
 
 
-def coordinate_maps(model: Model) -> tuple[ca.DM, ca.DM]:
+def coordinate_maps(model: AssemblySource) -> tuple[ca.DM, ca.DM]:
     """(P, P_f): all coordinates' displacements from the free ones and from the supports', ``u = P x + P_f up``
     (0/1 selections; with joints the eliminated rows carry the joints' coefficients).  Velocities and
     accelerations map the same way, so the mass over the free coordinates is ``P^T M P``."""
@@ -204,7 +208,7 @@ def coordinate_maps(model: Model) -> tuple[ca.DM, ca.DM]:
     return P, Pf
 
 
-def model_functions(model: Model) -> ModelFunctions:
+def model_functions(model: AssemblySource) -> ModelFunctions:
     """Build the :class:`ModelFunctions` of ``model`` (once; ``Model.functions`` caches them)."""
     beam, el, dofs = model.beam, model.beam.element, model.dofs
     n_el, n_e = beam.n_elements, el.n_dofs
@@ -236,7 +240,7 @@ def model_functions(model: Model) -> ModelFunctions:
         )
         compiled = None
         if model.compiled is not None and not curved:  # a curved reference runs the interpreted kernel
-            compiled = _compiled_kernel(kernel, model.compiled)
+            compiled = compiled_kernel(kernel, model.compiled)
             kernel = compiled.kernel
         n = mb.n_elements
         ue = ue_all if n == n_el else ue_all[:, start : start + n]

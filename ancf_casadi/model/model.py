@@ -8,6 +8,9 @@ eliminated coordinates (:func:`ancf_casadi.model.structure.joint_map`).  Working
 in displacements keeps the round-off of the strains proportional to the strains themselves.  The model is
 a definition: it validates its input on construction and holds no graph and no solver state; its casadi
 Functions are built once by :func:`ancf_casadi.assembly.functions.model_functions` (cached as ``Model.functions``).
+
+The model is the one module of this package that uses the assembly: the assembly reads a model through
+:class:`~ancf_casadi.assembly.source.AssemblySource` and does not import this module.
 """
 
 from __future__ import annotations
@@ -18,7 +21,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.assembly.functions import ModelFunctions, Scatter, coordinate_maps, mass_matrix, model_functions
+from ancf_casadi.assembly.functions import ModelFunctions, coordinate_maps, mass_matrix, model_functions
+from ancf_casadi.assembly.scatter import Scatter
 from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.kernels.energies import check_measure
 from ancf_casadi.kernels.materials import Material

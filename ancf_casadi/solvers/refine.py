@@ -107,7 +107,7 @@ class RefinedStep:
     def double_hessians(self, x, mat) -> np.ndarray:
         """The element Hessians of the model's own kernel (compiled where the model is), in double."""
         if self._hess_double is None:
-            from ancf_casadi.assembly.functions import _compiled_kernel
+            from ancf_casadi.assembly.functions import compiled_kernel
             from ancf_casadi.kernels.compiled import FastCall
             from ancf_casadi.kernels.preintegration import select_kernel
 
@@ -115,7 +115,7 @@ class RefinedStep:
             law, measure = m.material.law, m.material.measure
             kernel = select_kernel(m.beam.element, law, measure=measure, integration=m.integration)
             if m.compiled is not None:
-                kernel = _compiled_kernel(kernel, m.compiled).kernel
+                kernel = compiled_kernel(kernel, m.compiled).kernel
             self._hess_double = FastCall(kernel.hessian.map(len(self.edofs), [False, True, True], [False]))
         ue = np.asarray(self._element_u(x), dtype=float)
         out = self._hess_double(ue.T, self.geom, mat)[0]
