@@ -19,6 +19,7 @@ import numpy as np
 
 import ancf_casadi as ac
 from ancf_casadi.results import figures, pictures
+from ancf_casadi.results.centreline import centreline
 
 
 def _pillow_writer(path: Path, model, qs, fps: int = 20) -> None:
@@ -29,7 +30,7 @@ def _pillow_writer(path: Path, model, qs, fps: int = 20) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.0, 3.25))
     line = ax.plot([], [], "-", lw=2.0)[0]
-    pts = [pictures.centreline(model, q)[1] for q in qs]
+    pts = [centreline(model, q)[1] for q in qs]
     allpts = np.vstack(pts)
     ax.set_xlim(allpts[:, 0].min() - 0.1, allpts[:, 0].max() + 0.1)
     ax.set_ylim(allpts[:, 1].min() - 0.1, allpts[:, 1].max() + 0.1)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ancf_casadi.model.points import point
-from ancf_casadi.results.pictures import Centreline
+from ancf_casadi.results.centreline import Centreline
 from ancf_casadi.results.video import find_ffmpeg, write_mp4
 
 if TYPE_CHECKING:

@@ -1,7 +1,8 @@
 """Pictures of the structure: deformed centreline tables, figures, animations and VTK time series.
 
 The centreline is sampled with the element's own interpolation (that of :func:`ancf_casadi.model.points.point`,
-batched by :class:`Centreline`), ``per_element`` intervals per element, so that samples fall on the nodes.
+batched by :class:`~ancf_casadi.results.centreline.Centreline`), ``per_element`` intervals per element, so that
+samples fall on the nodes.
 
 - :func:`write_shape_csv` / :func:`write_path_shapes_csv`: ``member,X,x,y,z`` (and ``point,lambda`` per
   path point) in m, never magnified; ``member`` is 0 while a model has one beam, else the member's name.
@@ -23,8 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ancf_casadi.kernels.shapes import shape_values
-from ancf_casadi.model.points import stations
+from ancf_casadi.results.centreline import Centreline
 from ancf_casadi.results.video import find_ffmpeg
 from ancf_casadi.results.vtk import write_collection, write_polylines
 
@@ -69,58 +69,6 @@ class PictureOptions:
 
 
 # ---- tables ------------------------------------------------------------------------------------------
-def sample_x(model: Model, per_element: int = 8, member: str | None = None) -> np.ndarray:
-    """X of the centreline samples: ``per_element`` equal intervals in each element, nodes included."""
-    beam = model.dofs.member(member).beam if member is not None else model.beam
-    return np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
-
-
-class Centreline:
-    """The centreline samples of one model: their elements and shape values found once (as
-    :func:`ancf_casadi.model.points.point` does for each call), then one product per state.  A structure's
-    members follow one another (``member`` the member of each sample, ``parts`` the slices)."""
-
-    def __init__(self, model: Model, per_element: int = 8):
-        el = model.beam.element
-        xs, rows, idx, members, self.parts, self.names = [], [], [], [], [], []
-        start = 0
-        for k, view in enumerate(model.dofs.views()):
-            beam = view.beam
-            x = np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
-            e, xi = stations(view, x)
-            r = np.empty((xi.size, el.n_shape))
-            for v in np.unique(xi):
-                r[xi == v] = shape_values(el, beam.geom, float(v))[0]
-            xs.append(x)
-            rows.append(r)
-            idx.append(view.element_dofs()[e])
-            members.append(np.full(x.size, k))
-            self.parts.append(slice(start, start + x.size))
-            self.names.append(view.name)
-            start += x.size
-        self.x = np.concatenate(xs)
-        self.member = np.concatenate(members)
-        self._rows = np.vstack(rows)
-        self._idx = np.vstack(idx)
-        self._shape = (self.x.size, el.n_shape, el.dim)
-
-    def __call__(self, q) -> np.ndarray:
-        """Positions (n, 3) of the samples for the nodal coordinates ``q`` (z = 0 in the plane)."""
-        pos = np.einsum("ka,kad->kd", self._rows, np.asarray(q, dtype=float)[self._idx].reshape(self._shape))
-        return np.hstack([pos, np.zeros((pos.shape[0], 3 - pos.shape[1]))])
-
-    def label(self, k: int) -> str:
-        """The ``member`` column of sample ``k``: 0 for a single beam, else the member's name."""
-        name = self.names[int(self.member[k])]
-        return "0" if name is None else name
-
-
-def centreline(model: Model, q, per_element: int = 8) -> tuple[np.ndarray, np.ndarray]:
-    """(X (n,), positions (n, 3)) of the centreline for the nodal coordinates ``q`` (z = 0 in the plane)."""
-    line = Centreline(model, per_element)
-    return line.x, line(q)
-
-
 def _rows(line: Centreline, q) -> list[str]:
     xs, pos = line.x, line(q)  # written exactly (shortest round-trip repr)
     if len(line.parts) == 1:
@@ -154,7 +102,6 @@ def frame_indices(n: int, max_frames: int) -> np.ndarray:
     return np.unique(np.rint(np.linspace(0, n - 1, min(n, max_frames))).astype(int))
 
 
-# ---- figures -----------------------------------------------------------------------------------------
 # ---- VTK ---------------------------------------------------------------------------------------------
 def write_vtk_series(out: Path, model: Model, times, qs, name: str = "frames", per_element: int = 8) -> Path:
     """``out/name.pvd`` and ``out/name/frame_NNNNN.vtp`` (:mod:`ancf_casadi.results.vtk`), one frame per state of
