@@ -1,8 +1,13 @@
-"""Results: solutions with their status, result records, pictures, figures, VTK and video output.
+"""Results: what a solve gives back and how it is reported.
 
-``ancf_casadi.results`` also offers the centreline post-processing functions (``point``, ``rotation``,
-``node_positions``, ...) of :mod:`ancf_casadi.model.points` and the records of
-:mod:`ancf_casadi.results.records`.
+This layer owns the solutions with their status (:mod:`~ancf_casadi.results.solution`), the point, displacement
+and summary records (:mod:`~ancf_casadi.results.records`), and the outputs of a run: the sampled centreline
+(:mod:`~ancf_casadi.results.centreline`), the shape tables and the command line's pictures
+(:mod:`~ancf_casadi.results.pictures`), figures and animations (:mod:`~ancf_casadi.results.figures`, matplotlib
+imported lazily), MP4 video and VTK time series.  It reads models and states and imports no solver: the solvers
+build its solutions, and the selection, the control and the command line read them.  ``ancf_casadi.results`` also
+offers the centreline post-processing functions (``point``, ``rotation``, ``node_positions``, ...) of
+:mod:`ancf_casadi.model.points` and the records.
 """
 
 from ancf_casadi.model.points import material_point, node_positions, pad3, point, rotation, stations

@@ -17,7 +17,8 @@ ALLOWED = {
     "elements": {"kernels", "elements"},
     "model": {"kernels", "elements", "model"},
     "assembly": {"kernels", "elements", "model", "assembly"},
-    "results": {"kernels", "elements", "model", "assembly", "solvers", "diagnostics", "results"},
+    # the solvers build the solution records: results import no solver (the status reads the diagnostics)
+    "results": {"kernels", "elements", "model", "assembly", "diagnostics", "results"},
     "analytic": {"kernels", "model", "analytic"},
 }
 # the model class builds its Functions, scatter and mass through the assembly (which reads a model through
