@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from ancf_casadi.kernels.materials import Material
     from ancf_casadi.kernels.preintegration import Integration
     from ancf_casadi.model.dofs import DofMap
+    from ancf_casadi.model.loads import Load
     from ancf_casadi.model.mesh import Beam
     from ancf_casadi.model.structure import Structure
 
@@ -35,8 +36,8 @@ class AssemblySource(Protocol):
         """The material: its law and strain measure select the element kernel."""
 
     @property
-    def loads(self) -> tuple:
-        """The loads (:class:`~ancf_casadi.model.loads.Load`), each giving its terms through the context."""
+    def loads(self) -> tuple[Load, ...]:
+        """The loads, each giving its work and generalised force through the assembly context."""
 
     @property
     def threads(self) -> int:
