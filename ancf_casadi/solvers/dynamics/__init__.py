@@ -14,16 +14,18 @@ its Newton loop, its state update) for a :class:`System`; :data:`INTEGRATORS` ma
 * ``RK4`` (``rk4``) — explicit, for contrast in stability studies.
 
 :func:`simulate` runs the time loop with optional ``Adaptive`` step control (the alpha family and BDF2;
-the others refuse it) and ``Rayleigh`` damping; :func:`highest_frequency` is the modal limit of explicit
-steps.
+the others refuse it), ``Rayleigh`` damping and its solver knobs in a :class:`SimulateOptions`;
+:func:`highest_frequency` is the modal limit of explicit steps.  The protocols the parts meet by
+(:class:`Integrator`, :class:`Stepper`, :class:`StepSystem`, :class:`AlphaScheme`) are in :mod:`.protocols`.
 """
 
 from ancf_casadi.solvers.dynamics.alpha import HHT, GeneralizedAlpha, Newmark
-from ancf_casadi.solvers.dynamics.base import Integrator, Newton, NewtonFunctions, NumericFunction, State, Step, Stepper
+from ancf_casadi.solvers.dynamics.base import Newton, NewtonFunctions, NumericFunction, State, Step
 from ancf_casadi.solvers.dynamics.bdf2 import BDF2
 from ancf_casadi.solvers.dynamics.modal import highest_frequency
 from ancf_casadi.solvers.dynamics.moments import MomentTracker
-from ancf_casadi.solvers.dynamics.options import Adaptive, Rayleigh
+from ancf_casadi.solvers.dynamics.options import Adaptive, Rayleigh, SimulateOptions
+from ancf_casadi.solvers.dynamics.protocols import AlphaScheme, Integrator, Stepper, StepSystem
 from ancf_casadi.solvers.dynamics.radau import RadauIIA
 from ancf_casadi.solvers.dynamics.registry import INTEGRATORS, integrator_from_options, integrator_options
 from ancf_casadi.solvers.dynamics.rk4 import RK4
@@ -34,6 +36,7 @@ from ancf_casadi.solvers.dynamics.whole import trajectory_function
 
 __all__ = [
     "Adaptive",
+    "AlphaScheme",
     "BDF2",
     "GeneralizedAlpha",
     "HHT",
@@ -47,8 +50,10 @@ __all__ = [
     "RK4",
     "RadauIIA",
     "Rayleigh",
+    "SimulateOptions",
     "State",
     "Step",
+    "StepSystem",
     "Stepper",
     "System",
     "Trajectory",

@@ -6,7 +6,7 @@ error estimate for step control is h^2 |beta - 1/6| |a_{n+1} - a_n| (Zienkiewicz
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -15,7 +15,7 @@ from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import COMPILED_LINSOL, Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import StepSystem
 
 
 def update(x1, x0, v0, a0, h, beta, gamma):
@@ -25,7 +25,7 @@ def update(x1, x0, v0, a0, h, beta, gamma):
     return a1, v1
 
 
-def step_graph(system: System) -> tuple[list, list[str], ca.MX, ca.MX]:
+def step_graph(system: StepSystem) -> tuple[list, list[str], ca.MX, ca.MX]:
     """(inputs, names, residual, Jacobian) of the alpha-family step of ``system``, its unknown x_{n+1} first."""
     n, npf, S = system.n, system.n_fixed, ca.MX.sym
     x1, x0, v0, a0, f0 = S("x1", n), S("x0", n), S("v0", n), S("a0", n), S("f0", n)
@@ -50,9 +50,10 @@ def step_graph(system: System) -> tuple[list, list[str], ca.MX, ca.MX]:
 
 
 class AlphaStepper:
-    """The step Function of the alpha family for one system, and its Newton loop."""
+    """The step Function of the alpha family for one system, and its Newton loop (an
+    :class:`~.protocols.AlphaScheme`: chunked runs and the whole-trajectory Function build on it)."""
 
-    def __init__(self, system: System, coefficients: tuple[float, float, float, float]):
+    def __init__(self, system: StepSystem, coefficients: tuple[float, float, float, float]):
         self.system = system
         self.coefficients = coefficients
         # conservative loads: a symmetric step Jacobian, factorised by casadi's sparse LDL^T where the step is
@@ -60,23 +61,34 @@ class AlphaStepper:
         linsol = "ldl" if system.model.conservative else COMPILED_LINSOL
         self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile, linsol)
         self.function = self.functions.function
-        # the inputs fixed for the system (coefficients, material, parameters) are set once, not every step
-        self.functions.set_all(*[None] * 6, coefficients, *[None] * 3, system.mat, None, system.p_default)
+        # the inputs fixed for the system (coefficients, material) are set once, not every step
+        self.functions.set_all(*[None] * 6, coefficients, *[None] * 3, system.mat)
         beta = coefficients[2]
         self._est_factor = abs(beta - 1.0 / 6.0) / system.scale
 
-    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
+    def graph(self) -> tuple[list, list[str], ca.MX, ca.MX]:
+        """(inputs, names, residual, Jacobian) of the step (:func:`step_graph`)."""
+        return step_graph(self.system)
+
+    def update(self, x1, x0, v0, a0, h, coefficients=None):
+        """Newmark's (a_{n+1}, v_{n+1}) with the beta and gamma of ``coefficients`` (alpha_m, alpha_f, beta,
+        gamma; symbols or numbers), by default this stepper's."""
+        c = self.coefficients if coefficients is None else coefficients
+        return update(x1, x0, v0, a0, h, c[2], c[3])
+
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray, p: np.ndarray | None = None) -> State:
         s = self.system
         up, _, _ = s.support(t)
-        return State(t, x, v, s.acceleration(x, v, t), s.force(x, up, t))
+        return State(t, x, v, s.acceleration(x, v, t, p), s.force(x, up, t, p))
 
-    def step(self, state: State, h: float, newton: Newton) -> Step:
+    def step(self, state: State, h: float, newton: Newton, p: np.ndarray | None = None) -> Step:
         s = self.system
         t1 = state.t + h
         up1, _, ap1 = s.support(t1)
         _, _, ap0 = s.support(state.t)
         x, v, a = state.x, state.v, state.a
-        self.functions.set_all(None, x, v, a, state.f, h, None, up1, ap1, ap0, None, t1)
+        p = s.p_default if p is None else p
+        self.functions.set_all(None, x, v, a, state.f, h, None, up1, ap1, ap0, None, t1, p)
         safe = x + h * v  # the start where the extrapolated acceleration misleads Newton (base.safe_start)
         x1, it, status = newton.solve(self.functions, safe + 0.5 * h**2 * a, s.scale, (h,), safe)
         if status is not Status.CONVERGED:
@@ -84,18 +96,20 @@ class AlphaStepper:
         _, _, beta, gamma = self.coefficients
         a1, v1 = update(x1, x, v, a, h, beta, gamma)
         est = h**2 * float(abs((a1 - a) * self._est_factor).max(initial=0.0))
-        return Step(State(t1, x1, v1, a1, s.force(x1, up1, t1), h), status, it, est)
+        return Step(State(t1, x1, v1, a1, s.force(x1, up1, t1, p), h), status, it, est)
 
 
 class _AlphaFamily:
     order = 2
     estimates_error = True
-    compiles_step = True  # with model.compiled, the whole step is compiled
+    compiles_step: ClassVar[bool] = True  # with model.compiled, the whole step is compiled
+    chunkable: ClassVar[bool] = True  # the stepper is an AlphaScheme: chunked runs, the whole trajectory
+    ocp_blocks: ClassVar[str | None] = "alpha"  # the optimal control's block scheme for this family
 
     def coefficients(self) -> tuple[float, float, float, float]:
         raise NotImplementedError
 
-    def stepper(self, system: System) -> AlphaStepper:
+    def stepper(self, system: StepSystem) -> AlphaStepper:
         return AlphaStepper(system, self.coefficients())
 
 

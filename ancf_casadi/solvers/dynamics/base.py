@@ -1,11 +1,10 @@
-"""What every integrator shares: the state of a run, the outcome of a step, the protocol, the Newton loop
-and the buffered evaluation of a casadi Function on numpy arrays."""
+"""What every integrator shares: the state of a run, the outcome of a step, the Newton loop and the
+buffered evaluation of a casadi Function on numpy arrays (the protocols are in :mod:`.protocols`)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 import numpy as np
@@ -16,9 +15,6 @@ from ancf_casadi.results.solution import Status
 
 # the linear solve of a compiled step: code-generatable (csparse is not); see benchmarks/README.md
 COMPILED_LINSOL = "qr"
-
-if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
 
 
 @dataclass(frozen=True)
@@ -46,33 +42,6 @@ class Step:
     iterations: int = 0
     error: float | None = None
     detail: str = ""
-
-
-class Stepper(Protocol):
-    """Advances the state of one system by one step; holds the built Functions, no state of a run."""
-
-    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State: ...
-
-    def step(self, state: State, h: float, newton: Newton) -> Step: ...
-
-
-class Integrator(Protocol):
-    """An integrator: frozen options with a name, an order and a stepper built for one system.
-    ``estimates_error`` says whether it supports ``Adaptive`` step control."""
-
-    @property
-    def name(self) -> str: ...
-
-    @property
-    def order(self) -> int: ...
-
-    @property
-    def dissipative(self) -> bool: ...
-
-    @property
-    def estimates_error(self) -> bool: ...
-
-    def stepper(self, system: System) -> Stepper: ...
 
 
 class NumericFunction:

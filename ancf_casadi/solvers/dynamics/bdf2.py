@@ -9,7 +9,7 @@ The local error estimate for step control is (2/9) h^2 |a_{n+1} - a_n|, from BDF
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -18,7 +18,7 @@ from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import StepSystem
 
 BACKWARD_EULER = (1.0, -1.0, 0.0)
 
@@ -36,7 +36,7 @@ def update(x1, x0, xm, v0, vm, h, c):
 
 
 class BDF2Stepper:
-    def __init__(self, system: System):
+    def __init__(self, system: StepSystem):
         self.system = system
         n, npf, S = system.n, system.n_fixed, ca.MX.sym
         x1, x0, xm, v0, vm = S("x1", n), S("x0", n), S("xm", n), S("v0", n), S("vm", n)
@@ -59,10 +59,10 @@ class BDF2Stepper:
         self.functions = NewtonFunctions("bdf2_step", inputs, names, res, jac, system.step_compile)
         self.function = self.functions.function
 
-    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
-        return State(t, x, v, self.system.acceleration(x, v, t))
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray, p: np.ndarray | None = None) -> State:
+        return State(t, x, v, self.system.acceleration(x, v, t, p))
 
-    def step(self, state: State, h: float, newton: Newton) -> Step:
+    def step(self, state: State, h: float, newton: Newton, p: np.ndarray | None = None) -> Step:
         s = self.system
         t1 = state.t + h
         up1, _, ap1 = s.support(t1)
@@ -71,7 +71,7 @@ class BDF2Stepper:
             c, xm, vm = BACKWARD_EULER, x, v
         else:
             c, xm, vm = coefficients(h / state.h), prev.x, prev.v
-        self.functions.set_all(None, x, xm, v, vm, h, c, up1, ap1, s.mat, t1, s.p_default)
+        self.functions.set_all(None, x, xm, v, vm, h, c, up1, ap1, s.mat, t1, s.p_default if p is None else p)
         x1, it, status = newton.solve(self.functions, x + h * v + 0.5 * h**2 * a, s.scale, (h, c[0]))
         if status is not Status.CONVERGED:
             return Step(None, status, it, detail=f"Newton failed at t = {t1:g} (h = {h:g})")
@@ -88,10 +88,12 @@ class BDF2:
 
     name = "bdf2"
     order = 2
-    compiles_step = True  # with model.compiled, the whole step is compiled
+    compiles_step: ClassVar[bool] = True  # with model.compiled, the whole step is compiled
+    chunkable: ClassVar[bool] = False
+    ocp_blocks: ClassVar[str | None] = None  # no optimal-control block scheme
     dissipative = True
     estimates_error = True
     options = ()
 
-    def stepper(self, system: System) -> BDF2Stepper:
+    def stepper(self, system: StepSystem) -> BDF2Stepper:
         return BDF2Stepper(system)

@@ -28,12 +28,12 @@ import casadi as ca
 import numpy as np
 
 from ancf_casadi.kernels.compiled import INTERPRETED, CompileOptions, compile_function
-from ancf_casadi.solvers.dynamics.alpha import step_graph, update
 from ancf_casadi.solvers.dynamics.band import band_functions, find_blocks
 from ancf_casadi.solvers.dynamics.base import SAFE_STEPS, NumericFunction
+from ancf_casadi.solvers.dynamics.protocols import alpha_scheme
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import RunSystem
 
 SX_FACTOR_MAX = 600  # unknowns up to which the LDL^T factors are generated as straight-line code
 NZ = 5  # blocks of the state in a chunk: x, v, a, f and the acceleration before (and the step before)
@@ -61,12 +61,10 @@ class ChunkFunctions:
         return NumericFunction(self.function)
 
 
-def unsupported(system: System) -> str:
-    """Why a chunk cannot run ``system`` ("" when it can)."""
-    from ancf_casadi.solvers.dynamics.alpha import AlphaStepper
-
-    if not isinstance(system.stepper, AlphaStepper):
-        return f"integrator {system.integrator.name!r} is not of the alpha family"
+def unsupported(system: RunSystem) -> str:
+    """Why a chunk cannot run ``system`` ("" when it can): its integrator must declare ``chunkable``."""
+    if not system.integrator.chunkable:
+        return f"integrator {system.integrator.name!r} is not chunkable (not of the alpha family)"
     if system.model.moving_supports:
         return "the supports move"
     if not system.model.conservative:
@@ -157,10 +155,11 @@ def _newton_loop(max_iter: int, n: int, nf: int, nF: int, n_params: int, it_fun,
     return nxt
 
 
-def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function, int]:
+def chunk_graph(system: RunSystem, steps: int, max_iter: int) -> tuple[ca.Function, int]:
     """The (interpreted) chunk Function of ``system``: ``steps`` steps, ``max_iter`` Newton iterations at most."""
     n, nf = system.n, system.n_fixed
-    inputs, _, res, jac = step_graph(system)
+    scheme = alpha_scheme(system, "a chunk")
+    inputs, _, res, jac = scheme.graph()
     x1, x0, v0, a0, f0, h, cf, up1, ap1, ap0, mat, t1, p = inputs
     jac_sp = jac.sparsity() + jac.sparsity().T
     resF = ca.Function("chunk_residual", inputs, [res])
@@ -204,8 +203,7 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     ctx = [*args, tol, full, renew, contraction, safe, jump]
     loop = _newton_loop(max_iter, n, nf, nF, system.n_params, it_fun, fac_sw)
     xk, Fk, facs, _, _, conv, _, its, back = loop(1.0, xk, Fk, need, need, ca.inf, 0.0, 0.0, 0.0, 0.0, *ctx)
-    beta, gamma = cf[2], cf[3]
-    a1, v1 = update(xk, xa, va, aa, h, beta, gamma)
+    a1, v1 = scheme.update(xk, xa, va, aa, h, cf)
     # R(x1) from the step's equation (its residual at x1 is below the Newton tolerance): no evaluation
     am, af = cf[0], cf[1]
     inertia = ca.MX(system.M_ff) @ ((1 - am) * a1 + am * aa) + af * fa
@@ -252,7 +250,7 @@ def chunk_graph(system: System, steps: int, max_iter: int) -> tuple[ca.Function,
     return chunk, nF
 
 
-def build_chunk(system: System, steps: int, max_iter: int, options: CompileOptions | None) -> ChunkFunctions:
+def build_chunk(system: RunSystem, steps: int, max_iter: int, options: CompileOptions | None) -> ChunkFunctions:
     """The chunk Function of ``system``, compiled with ``options`` (interpreted without, or where that fails)."""
     why = unsupported(system)
     if why:

@@ -20,13 +20,13 @@ from ancf_casadi.kernels.compiled import COMPILED
 from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State
 from ancf_casadi.solvers.dynamics.chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
+from ancf_casadi.solvers.dynamics.options import CHUNKED, PER_STEP, TIME_LOOPS
+from ancf_casadi.solvers.dynamics.protocols import alpha_scheme
 from ancf_casadi.solvers.dynamics.substeps import split_step
 
 if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics.system import System
 
-CHUNKED, PER_STEP = "chunked", "per_step"
-TIME_LOOPS = ("auto", CHUNKED, PER_STEP)
 CHUNK_STEPS = 50  # steps of one compiled call: a few microseconds of Python per chunk, a small library
 
 
@@ -62,11 +62,12 @@ class ChunkRunner:
 
     def __init__(self, system: System, fns: ChunkFunctions, newton: Newton, p=None, halvings: int = 0):
         self.system, self.fns, self.newton, self.halvings = system, fns, newton, halvings
+        self.p = system.p_default if p is None else p  # the run's parameters, constant over it
         self.call = fns.numeric
-        coefficients = system.stepper.coefficients  # type: ignore[attr-defined]  # the alpha family's
+        coefficients = alpha_scheme(system, "a chunked run").coefficients
         up, _, _ = system.support(0.0)
         self.call.set_all(
-            *[None] * 6, coefficients, up, system.mat, system.p_default if p is None else p, newton.tol,
+            *[None] * 6, coefficients, up, system.mat, self.p, newton.tol,
             0.0, 0.0 if newton.modified else 1.0, newton.contraction,
         )  # fmt: skip
         self.valid = 0.0
@@ -163,7 +164,7 @@ class ChunkRunner:
         """The steps ``hs`` from ``out.state`` by the per-step stepper; False when one fails."""
         stepper = self.system.stepper
         for h in hs:
-            step, split = split_step(stepper, out.state, float(h), self.newton, self.halvings)
+            step, split = split_step(stepper, out.state, float(h), self.newton, self.halvings, self.p)
             out.iterations += step.iterations
             out.splits += split
             if step.state is None:

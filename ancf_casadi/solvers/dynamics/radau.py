@@ -7,7 +7,7 @@ stage is the step's end."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 import numpy as np
@@ -16,7 +16,7 @@ from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import StepSystem
 
 S6 = 6**0.5
 C = ((4 - S6) / 10, (4 + S6) / 10, 1.0)
@@ -38,7 +38,7 @@ def stage(i: int, acc, x0, v0, h):
 
 
 class RadauStepper:
-    def __init__(self, system: System):
+    def __init__(self, system: StepSystem):
         self.system = system
         n, npf, S = system.n, system.n_fixed, ca.MX.sym
         acc = [S(f"A{i}", n) for i in range(3)]
@@ -72,16 +72,16 @@ class RadauStepper:
         self.functions = NewtonFunctions("radau_step", inputs, names, res, jac, system.step_compile)
         self.function = self.functions.function
 
-    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
-        return State(t, x, v, self.system.acceleration(x, v, t))
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray, p: np.ndarray | None = None) -> State:
+        return State(t, x, v, self.system.acceleration(x, v, t, p))
 
-    def step(self, state: State, h: float, newton: Newton) -> Step:
+    def step(self, state: State, h: float, newton: Newton, p: np.ndarray | None = None) -> Step:
         s = self.system
         t1 = state.t + h
         stages = [s.support(state.t + c * h) for c in C]
         up = np.concatenate([st[0] for st in stages])
         ap = np.concatenate([st[2] for st in stages])
-        self.functions.set_all(None, state.x, state.v, h, up, ap, s.mat, state.t, s.p_default)
+        self.functions.set_all(None, state.x, state.v, h, up, ap, s.mat, state.t, s.p_default if p is None else p)
         scale = np.tile(s.scale, 3) / h**2
         z, it, status = newton.solve(self.functions, np.tile(state.a, 3), scale, (h,))
         if status is not Status.CONVERGED:
@@ -101,10 +101,14 @@ class RadauIIA:
     order = 5
     dissipative = True
     estimates_error = False
-    compiles_step = True  # with model.compiled, the whole step (stages, Jacobian, sparse QR) is compiled
+    compiles_step: ClassVar[bool] = (
+        True  # with model.compiled, the whole step (stages, Jacobian, sparse QR) is compiled
+    )
+    chunkable: ClassVar[bool] = False
+    ocp_blocks: ClassVar[str | None] = "radau"  # the optimal control's block scheme for Radau IIA
     options = ()
     c = C
     a = A
 
-    def stepper(self, system: System) -> RadauStepper:
+    def stepper(self, system: StepSystem) -> RadauStepper:
         return RadauStepper(system)

@@ -4,7 +4,7 @@ only for h omega_max below about 2.8.  For contrast in stability studies; fixed 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -12,19 +12,22 @@ from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State, Step
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import StepSystem
 
 
 class RK4Stepper:
-    def __init__(self, system: System):
+    def __init__(self, system: StepSystem):
         self.system = system
 
-    def initial(self, t: float, x: np.ndarray, v: np.ndarray) -> State:
-        return State(t, x, v, self.system.acceleration(x, v, t))
+    def initial(self, t: float, x: np.ndarray, v: np.ndarray, p: np.ndarray | None = None) -> State:
+        return State(t, x, v, self.system.acceleration(x, v, t, p))
 
-    def step(self, state: State, h: float, newton: Newton) -> Step:
+    def step(self, state: State, h: float, newton: Newton, p: np.ndarray | None = None) -> Step:
         del newton  # explicit
-        acc = self.system.acceleration
+
+        def acc(x, v, t):
+            return self.system.acceleration(x, v, t, p)
+
         t, x, v = state.t, state.x, state.v
         k1x, k1v = v, state.a
         k2x, k2v = v + h / 2 * k1v, acc(x + h / 2 * k1x, v + h / 2 * k1v, t + h / 2)
@@ -47,7 +50,10 @@ class RK4:
     order = 4
     dissipative = False
     estimates_error = False
+    compiles_step: ClassVar[bool] = False
+    chunkable: ClassVar[bool] = False
+    ocp_blocks: ClassVar[str | None] = None  # no optimal-control block scheme
     options = ()
 
-    def stepper(self, system: System) -> RK4Stepper:
+    def stepper(self, system: StepSystem) -> RK4Stepper:
         return RK4Stepper(system)

@@ -1,57 +1,45 @@
 """Run-level model parameters of :func:`~.simulate.simulate`: a constant vector or a function of time.
 
-The steppers read the system's parameter vector (``System.p_default``; the alpha family keeps it in its
-step Function's input buffer, set once).  :class:`RunParams` sets both to ``p(t)`` before each step and
-puts the defaults back when the run ends, so a :class:`~.system.System` shared between runs keeps no
-parameters of a run.
+A :class:`RunParams` is immutable and belongs to one run: ``at(t)`` gives the parameter vector of the step
+that ends at ``t``, and the time loop hands it to the stepper and the energies as an argument.  The
+:class:`~.system.System` is never written: a system shared between runs holds no parameters of a run.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
-from ancf_casadi.solvers.dynamics.base import NewtonFunctions
 
-
+@dataclass(frozen=True)
 class RunParams:
-    """The parameters of one run: ``at(t)`` makes them current for the step that ends at ``t``."""
+    """The parameters of one run: the model's ``default`` vector, or ``fn(t)`` where the run gives one."""
 
-    def __init__(self, system, fn: Callable[[float], np.ndarray] | None):
-        self.system, self.fn = system, fn
-        self.default = system.p_default
-        fns = getattr(system.stepper, "functions", None)
-        self._buffer = None
-        if isinstance(fns, NewtonFunctions) and "p" in fns.function.name_in():
-            self._buffer = fns.full.args[fns.function.index_in("p")]
-        self._saved = None if self._buffer is None else self._buffer.copy()
+    default: np.ndarray
+    fn: Callable[[float], np.ndarray] | None = None
 
     @classmethod
-    def of(cls, params, system) -> RunParams:
-        """Validate ``params`` (None, a vector of ``system.n_params`` values, or a callable of t)."""
-        n = system.n_params
+    def of(cls, params, default: np.ndarray) -> RunParams:
+        """Validate ``params`` (None, a vector of ``default.size`` values, or a callable of t)."""
+        n = int(default.size)
         if params is None:
-            return cls(system, None)
+            return cls(default)
         if callable(params):
-            return cls(system, lambda t: _vector(params(t), n))
+            return cls(default, lambda t: _vector(params(t), n))
         p = _vector(params, n)
-        return cls(system, lambda t: p)
+        p.flags.writeable = False
+        return cls(default, lambda t: p)
 
-    def at(self, t: float) -> None:
-        if self.fn is None:
-            return
-        p = self.fn(t)
-        self.system.p_default = p
-        if self._buffer is not None:
-            self._buffer[...] = p
+    @property
+    def given(self) -> bool:
+        """Whether the run sets parameters of its own (not the model's defaults)."""
+        return self.fn is not None
 
-    def restore(self) -> None:
-        if self.fn is None:
-            return
-        self.system.p_default = self.default
-        if self._buffer is not None:
-            self._buffer[...] = self._saved
+    def at(self, t: float) -> np.ndarray:
+        """The parameter vector for the step that ends at ``t``."""
+        return self.default if self.fn is None else self.fn(t)
 
 
 def _vector(value, n: int) -> np.ndarray:

@@ -8,8 +8,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from ancf_casadi.results.solution import Status
-from ancf_casadi.solvers.dynamics.base import Newton, State, Step, Stepper
+from ancf_casadi.solvers.dynamics.base import Newton, State, Step
+from ancf_casadi.solvers.dynamics.protocols import Stepper
 
 MAX_HALVINGS = 10
 
@@ -20,16 +23,18 @@ def check_halvings(halvings) -> int:
     return halvings
 
 
-def split_step(stepper: Stepper, state: State, h: float, newton: Newton, halvings: int) -> tuple[Step, int]:
-    """One step of ``h`` from ``state``; where Newton fails, two of ``h / 2`` (each split again while
-    ``halvings`` allows).  Returns the step (the last state, the iterations of every attempt) and the
-    number of splits made."""
-    step = stepper.step(state, h, newton)
+def split_step(
+    stepper: Stepper, state: State, h: float, newton: Newton, halvings: int, p: np.ndarray | None = None
+) -> tuple[Step, int]:
+    """One step of ``h`` from ``state`` with the parameters ``p``; where Newton fails, two of ``h / 2`` (each
+    split again while ``halvings`` allows, the parameters held).  Returns the step (the last state, the
+    iterations of every attempt) and the number of splits made."""
+    step = stepper.step(state, h, newton, p)
     if step.state is not None or step.status is not Status.NEWTON_FAILED or halvings <= 0:
         return step, 0
     spent, splits, st = step.iterations, 1, state
     for _ in range(2):
-        half, more = split_step(stepper, st, h / 2, newton, halvings - 1)
+        half, more = split_step(stepper, st, h / 2, newton, halvings - 1, p)
         spent += half.iterations
         splits += more
         if half.state is None:

@@ -19,7 +19,7 @@ from ancf_casadi.solvers.dynamics.options import Rayleigh
 
 if TYPE_CHECKING:
     from ancf_casadi.model.model import Model
-    from ancf_casadi.solvers.dynamics.base import Integrator
+    from ancf_casadi.solvers.dynamics.protocols import Integrator
 
 
 class System:
@@ -27,7 +27,8 @@ class System:
 
     The equations over the free coordinates are ``M_ff a + M_fp a_p + C v + R(x, up, t, p) = 0``, with the
     supports' prescribed displacement ``up`` and acceleration ``a_p``.  A system holds no state of a run, so
-    one system serves any number of runs of its integrator (``simulate(..., system=...)``).  Symbolic
+    one system serves any number of runs of its integrator (``simulate(..., system=...)``): a run passes its
+    parameters ``p`` to each call and never writes the system.  Symbolic
     evaluation of the model (for the steppers' graphs) and numeric evaluation go through the methods below,
     which call the model's Functions in one place (:mod:`.calls`).
 
@@ -51,6 +52,7 @@ class System:
         self.n_fixed = int(model.fixed.size)
         self.n_params = calls.n_params(model)
         self.p_default = calls.default_params(model)
+        self.p_default.flags.writeable = False  # the model's defaults: a run passes its own, never writes these
         self.mat = np.asarray(model.mat, dtype=float)
         self.scale = model.x_scale
         M = model.mass
@@ -87,7 +89,7 @@ class System:
     @property
     def step_compile(self) -> CompileOptions | None:
         """The options to compile the step with: the model's, where the integrator compiles its step."""
-        return self.model.compiled if getattr(self.integrator, "compiles_step", False) else None
+        return self.model.compiled if self.integrator.compiles_step else None
 
     @cached_property
     def _graph_model(self) -> Model:

@@ -10,9 +10,10 @@ import numpy as np
 from ancf_casadi.results.solution import Status
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Trajectory:
-    """States ``x`` (displacements of the free coordinates) and velocities ``v`` at the stored times ``t``."""
+    """States ``x`` (displacements of the free coordinates) and velocities ``v`` at the stored times ``t``,
+    with the run's outcome and statistics (built by keyword)."""
 
     model: Any  # the Model
     t: np.ndarray

@@ -1,7 +1,7 @@
 """The whole trajectory as one casadi Function: each step a casadi rootfinder on the step residual, the
 steps chained by ``mapaccum``.  No Python per step, and differentiable (the rootfinder's sensitivities
 follow from the implicit function theorem) — the building block for optimal control.  The alpha family
-only, fixed step, supports that do not move."""
+only (an integrator that declares ``chunkable``), fixed step, supports that do not move."""
 
 from __future__ import annotations
 
@@ -10,20 +10,20 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.solvers.dynamics.alpha import AlphaStepper, update
+from ancf_casadi.solvers.dynamics.protocols import alpha_scheme
 
 if TYPE_CHECKING:
-    from ancf_casadi.solvers.dynamics.system import System
+    from ancf_casadi.solvers.dynamics.protocols import RunSystem
 
 
-def trajectory_function(system: System, steps: int, dt: float, tol: float = 1e-10, max_iter: int = 25) -> ca.Function:
+def trajectory_function(
+    system: RunSystem, steps: int, dt: float, tol: float = 1e-10, max_iter: int = 25
+) -> ca.Function:
     """``(x0, v0, P) -> (X, V)``: ``steps`` steps of size ``dt`` from (x0, v0) at t = 0, with ``P``
     (n_params x steps) the parameter vector of each step; ``X``, ``V`` (n x steps) the states at the step
     ends.  Each step solves its residual by Newton to ``tol`` on the step (scaled by the coordinates'
     scales) within ``max_iter`` iterations."""
-    stepper = system.stepper
-    if not isinstance(stepper, AlphaStepper):
-        raise ValueError(f"integrator: the whole-trajectory Function needs the alpha family, got {system.integrator!r}")
+    stepper = alpha_scheme(system, "the whole-trajectory Function")
     if system.model.moving_supports:
         raise ValueError("constraints: the whole-trajectory Function needs supports that do not move")
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
@@ -34,7 +34,6 @@ def trajectory_function(system: System, steps: int, dt: float, tol: float = 1e-1
     up_np, _, _ = system.support(0.0)
     up, zf = ca.DM(up_np), ca.DM.zeros(system.n_fixed)
     mat = ca.DM(system.mat)
-    _, _, beta, gamma = stepper.coefficients
     h = float(dt)
     z, t1, p, x1 = ca.MX.sym("z", 4 * n), ca.MX.sym("t1"), ca.MX.sym("p", npar), ca.MX.sym("x1", n)
     x0, v0, a0, f0 = ca.vertsplit(z, [0, n, 2 * n, 3 * n, 4 * n])
@@ -47,7 +46,7 @@ def trajectory_function(system: System, steps: int, dt: float, tol: float = 1e-1
     rf = ca.rootfinder("step", "newton", G, opts)
     pred = (x0 + h * v0 + 0.5 * h**2 * a0) / d
     x1 = d * rf(pred, ca.vertcat(z, t1, p))
-    a1, v1 = update(x1, x0, v0, a0, h, beta, gamma)
+    a1, v1 = stepper.update(x1, x0, v0, a0, h)
     f1 = system.residual(x1, up, mat, t1, p)
     F = ca.Function("alpha_accumulate", [z, t1, p], [ca.vertcat(x1, v1, a1, f1)])
     chain = F.mapaccum("steps", steps)
