@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import ancf_casadi as ac
 from ancf_casadi.kernels.compiled import CompileOptions
+from ancf_casadi.model.geometry import Straight
 
 
 @dataclass(frozen=True)
@@ -124,3 +125,16 @@ def use_compiled_models() -> None:
 
     ac.Model.__init__ = compiled_by_default  # type: ignore[method-assign]
     os.environ[ENV_STUDIES] = "1"
+
+
+def double_pendulum(n_elements: int = 3) -> ac.Model:
+    """A hinged double pendulum: two cables of 0.5 m (``upper`` pinned at the origin, ``lower`` hinged to its
+    end), 20 x 20 mm, E = 2e7 Pa, density 1000 kg/m^3, under gravity along -Y."""
+    upper = ac.Member("upper", ac.Beam("cable", 0.5, 0.02, 0.02, n_elements))
+    lower = ac.Member("lower", ac.Beam("cable", 0.5, 0.02, 0.02, n_elements, geometry=Straight(origin=(0.5, 0.0))))
+    return ac.Model(
+        ac.Structure((upper, lower), (ac.Joint("hinge", "upper", "lower"),)),
+        ac.plane_stress(2e7, 0.3, density=1000.0),
+        [ac.Pin(0.0, member="upper")],
+        [ac.Gravity((0.0, -9.81))],
+    )

@@ -10,6 +10,7 @@ coordinates' share, or a kinetic energy that did, shows as an O(1) imbalance.
 
 import numpy as np
 import pytest
+from models import double_pendulum
 
 import ancf_casadi as ac
 from ancf_casadi.model.geometry import Straight
@@ -41,19 +42,8 @@ def test_two_collinear_members_joined_rigidly_swing_as_one_beam():
     np.testing.assert_allclose(tb.energies["kinetic"], ta.energies["kinetic"], rtol=1e-9, atol=1e-14)
 
 
-def _double_pendulum():
-    a = ac.Member("upper", ac.Beam("cable", 0.5, H, W, 3))
-    b = ac.Member("lower", ac.Beam("cable", 0.5, H, W, 3, geometry=Straight(origin=(0.5, 0.0))))
-    return ac.Model(
-        Structure((a, b), (Joint("hinge", "upper", "lower"),)),
-        _material(),
-        [ac.Pin(0.0, member="upper")],
-        [ac.Gravity(G)],
-    )
-
-
 def test_a_hinged_double_pendulum_keeps_its_energy():
-    model = _double_pendulum()
+    model = double_pendulum()
     integ = GeneralizedAlpha(rho_inf=1.0)
     drift = {}
     for dt in (2e-3, 1e-3):
@@ -72,7 +62,7 @@ def test_a_hinged_double_pendulum_keeps_its_energy():
 
 
 def test_the_free_mass_of_a_jointed_model_is_p_transpose_m_p():
-    model = _double_pendulum()
+    model = double_pendulum()
     M_ff, _ = model.mass_blocks
     rng = np.random.default_rng(3)
     v = rng.standard_normal(model.n_free)

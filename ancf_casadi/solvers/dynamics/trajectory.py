@@ -37,22 +37,22 @@ class Trajectory:
         return self.status.ok
 
     def q(self, k: int) -> np.ndarray:
-        m = self.model
-        q = m.q_ref.copy()
-        up, _, _ = m.prescribed_motion(self.t[k])
-        q[m.fixed] += up
-        q[m.free] += self.x[k]
-        return q
+        """All nodal coordinates of stored state ``k``: the supports at their position at ``t[k]`` and the
+        coordinates that joints eliminate set from the others (:meth:`Model.full_at`)."""
+        return self.model.full_at(self.x[k], float(self.t[k]))
 
-    def point_history(self, x: float | None = None) -> np.ndarray:
-        """Positions (n_t, dim) of the centreline point X (default: the tip)."""
+    def point_history(self, x: float | None = None, member: str | None = None) -> np.ndarray:
+        """Positions (n_t, dim) of the centreline point X = ``x`` of ``member`` (default: the end of the tip
+        member, the beam itself or the last member of a structure)."""
         m = self.model
-        x = m.beam.length if x is None else x
-        return np.array([m.point(self.q(k), x)[0] for k in range(len(self.t))])
+        member = m.tip_member if member is None else member
+        x = m.dofs.member(member).beam.length if x is None else x
+        return np.array([m.point(self.q(k), x, member)[0] for k in range(len(self.t))])
 
-    def rows(self, x: float | None = None) -> list[dict]:
-        """``t, tip_x, tip_y, tip_z, kinetic, strain, potential, total`` rows."""
-        pos = self.point_history(x)
+    def rows(self, x: float | None = None, member: str | None = None) -> list[dict]:
+        """``t, tip_x, tip_y, tip_z, kinetic, strain, potential, total`` rows; the "tip" is the point X = ``x``
+        of ``member`` (default: the end of the tip member, as :meth:`point_history`)."""
+        pos = self.point_history(x, member)
         e = self.energies
         out = []
         for k, t in enumerate(self.t):
