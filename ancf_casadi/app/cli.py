@@ -84,8 +84,10 @@ def _run_dynamic(
     fh = (out / "trajectory.csv").open("w")
     fh.write("t,tip_x,tip_y,tip_z,kinetic,strain,potential,total\n")
 
+    tip_dofs = m.dofs.member(m.tip_member)  # the end of the last member of a structure, as result.json's tip
+
     def write(row):
-        (tip,), _ = point(m.dofs, m.full_at(row["x"], row["t"]), [m.beam.length])
+        (tip,), _ = point(tip_dofs, m.full_at(row["x"], row["t"]), [tip_dofs.beam.length])
         tip = pad3(tip)
         fh.write(
             f"{row['t']:.10g},{tip[0]:.10g},{tip[1]:.10g},{tip[2]:.10g},{row['kinetic']:.10g},"
