@@ -44,7 +44,7 @@ from ancf_casadi.model.loads import (
 from ancf_casadi.model.mesh import Beam
 from ancf_casadi.model.model import Model
 from ancf_casadi.model.structure import Joint, Member, Structure
-from ancf_casadi.results.solution import SolveError, StaticSolution, Status
+from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.selection.models import choose_model
 from ancf_casadi.solvers.continuation import ArcLength, LoadControl, PathSolution, Predictor, continue_path
 from ancf_casadi.solvers.dynamics import (
@@ -61,6 +61,7 @@ from ancf_casadi.solvers.dynamics import (
     simulate,
 )
 from ancf_casadi.solvers.statics import Ipopt, Newton, Stepping, solve_static
+from ancf_casadi.status import SolveError, Status
 
 __version__ = "0.1.0"
 

@@ -17,7 +17,8 @@ import numpy as np
 
 import ancf_casadi as ac
 from ancf_casadi.model.points import node_positions
-from ancf_casadi.results.solution import StaticSolution, Status
+from ancf_casadi.results.solution import StaticSolution
+from ancf_casadi.status import Status
 
 
 def run(n_elements: int) -> dict:

@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 from ancf_casadi.progress import Progress
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
@@ -31,6 +30,7 @@ from ancf_casadi.solvers.dynamics import (
     highest_frequency,
     simulate,
 )
+from ancf_casadi.status import Status
 
 from . import pendulum, spinup
 from ._cli import study_main

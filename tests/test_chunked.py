@@ -17,8 +17,8 @@ from models import pendulum
 
 import ancf_casadi as ac
 from ancf_casadi.kernels.compiled import CompileOptions
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import HHT, Adaptive, GeneralizedAlpha, System, chunked, simulate
+from ancf_casadi.status import Status
 
 TOL_M = 1e-9
 

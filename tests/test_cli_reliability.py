@@ -169,7 +169,7 @@ def test_study_failures_are_found_in_any_result_structure():
     from types import SimpleNamespace
 
     from ancf_casadi.app.study_command import failures
-    from ancf_casadi.results.solution import Status
+    from ancf_casadi.status import Status
 
     ok = SimpleNamespace(status=Status.CONVERGED, detail="")
     bad = SimpleNamespace(status=Status.NEWTON_FAILED, detail="Newton failed at t = 0.006")
@@ -189,7 +189,7 @@ def test_a_failed_study_run_exits_non_zero(monkeypatch, tmp_path, capsys):
     from types import ModuleType, SimpleNamespace
 
     from ancf_casadi.app import cli, study_command
-    from ancf_casadi.results.solution import Status
+    from ancf_casadi.status import Status
 
     module = ModuleType("fake_study")
     module.TITLE = "fake"
@@ -233,7 +233,7 @@ def test_a_failed_run_recorded_twice_is_reported_once(monkeypatch, tmp_path, cap
     from types import ModuleType, SimpleNamespace
 
     from ancf_casadi.app import cli, study_command
-    from ancf_casadi.results.solution import Status
+    from ancf_casadi.status import Status
 
     module = ModuleType("fake_study2")
     module.TITLE = "fake"

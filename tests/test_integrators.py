@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import (
     BDF2,
     HHT,
@@ -22,6 +21,7 @@ from ancf_casadi.solvers.dynamics import (
     integrator_from_options,
     simulate,
 )
+from ancf_casadi.status import Status
 
 
 def pendulum(threads: int = 1) -> ac.Model:

@@ -14,8 +14,8 @@ import pytest
 import ancf_casadi as ac
 from ancf_casadi import diagnostics
 from ancf_casadi.diagnostics import sanity, size
-from ancf_casadi.results.solution import StepResult
 from ancf_casadi.solvers.ipopt import IPOPT_LINEAR_SOLVE_DEFAULTS
+from ancf_casadi.status import StepResult
 
 E, NU, H = 2e11, 0.3, 0.01
 

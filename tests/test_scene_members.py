@@ -10,8 +10,8 @@ import pytest
 import ancf_casadi as ac
 from ancf_casadi.app.scene import SceneError, scene_from_dict
 from ancf_casadi.model.structure import Joint, Member, Structure
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, simulate
+from ancf_casadi.status import Status
 
 FRAME = """
 [[member]]

@@ -24,7 +24,8 @@ from ancf_casadi.elements import ELEMENTS
 from ancf_casadi.model.points import pad3, point
 from ancf_casadi.results.pictures import PictureOptions, frame_indices, write_outputs
 from ancf_casadi.results.records import summary
-from ancf_casadi.results.solution import SolveError, StaticSolution, Status
+from ancf_casadi.results.solution import StaticSolution
+from ancf_casadi.status import SolveError, Status
 
 log = logging.getLogger(__name__)
 

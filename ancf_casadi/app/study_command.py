@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ancf_casadi.app.outdir import OutError, check_out
 from ancf_casadi.kernels.blas import single_threaded
-from ancf_casadi.results.solution import Status
+from ancf_casadi.status import Status
 
 
 def _fail(message: str, code: int = 2) -> int:

@@ -31,8 +31,8 @@ from ancf_casadi.model.model import Model
 from ancf_casadi.model.points import pad3
 from ancf_casadi.progress import Progress
 from ancf_casadi.results.records import displacement_table
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.statics import Ipopt, Newton, _scaling
+from ancf_casadi.status import Status
 
 log = logging.getLogger(__name__)
 

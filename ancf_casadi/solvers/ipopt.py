@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.results.solution import Status, StepResult
+from ancf_casadi.status import Status, StepResult
 
 
 def _scaling(model) -> tuple[np.ndarray, float]:

@@ -21,9 +21,10 @@ import numpy as np
 from ancf_casadi.assembly.functions import STATIC_INPUTS
 from ancf_casadi.kernels.compiled import FastCall
 from ancf_casadi.model.model import Model
-from ancf_casadi.results.solution import SolveError, StaticSolution, Status, StepResult
+from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
 from ancf_casadi.solvers.refine import refined_step
+from ancf_casadi.status import SolveError, Status, StepResult
 
 __all__ = ["Ipopt", "Newton", "PreparedIpopt", "PreparedNewton", "Stepping", "roundoff_floor", "solve_static"]
 

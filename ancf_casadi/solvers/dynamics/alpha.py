@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import COMPILED_LINSOL, Newton, NewtonFunctions, State, Step
+from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics.system import System

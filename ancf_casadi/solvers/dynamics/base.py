@@ -12,7 +12,7 @@ import numpy as np
 
 from ancf_casadi.kernels.blas import single_threaded
 from ancf_casadi.kernels.compiled import COMPILED, INTERPRETED, CompileOptions, compile_functions
-from ancf_casadi.results.solution import Status
+from ancf_casadi.status import Status
 
 # the linear solve of a compiled step: code-generatable (csparse is not); see benchmarks/README.md
 COMPILED_LINSOL = "qr"

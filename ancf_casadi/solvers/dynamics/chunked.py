@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ancf_casadi.kernels.compiled import COMPILED
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State
 from ancf_casadi.solvers.dynamics.chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
 from ancf_casadi.solvers.dynamics.substeps import split_step
+from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics.system import System

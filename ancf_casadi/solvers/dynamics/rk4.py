@@ -8,8 +8,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State, Step
+from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics.system import System

@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ancf_casadi.progress import Progress
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics import chunked
 from ancf_casadi.solvers.dynamics.alpha import GeneralizedAlpha
 from ancf_casadi.solvers.dynamics.base import Integrator, Newton
@@ -20,6 +19,7 @@ from ancf_casadi.solvers.dynamics.run_params import RunParams
 from ancf_casadi.solvers.dynamics.substeps import check_halvings, split_step
 from ancf_casadi.solvers.dynamics.system import System
 from ancf_casadi.solvers.dynamics.trajectory import Trajectory
+from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
     from ancf_casadi.model.model import Model

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State, Step, Stepper
+from ancf_casadi.status import Status
 
 MAX_HALVINGS = 10
 

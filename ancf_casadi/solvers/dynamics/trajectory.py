@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ancf_casadi.results.solution import Status
+from ancf_casadi.status import Status
 
 
 @dataclass(frozen=True)
