@@ -57,9 +57,9 @@ class Problem:
         self.d, self.s = self.scaling()
 
     def scaling(self):
-        from ancf_casadi.solvers.ipopt import _scaling
+        from ancf_casadi.diagnostics.scaling import scaling
 
-        return _scaling(self.model)
+        return scaling(self.model)
 
     def full(self, x) -> np.ndarray:
         u = np.zeros(self.n_dofs, dtype=np.asarray(x).dtype)

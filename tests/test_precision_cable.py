@@ -12,10 +12,10 @@ import pytest
 
 import ancf_casadi as ac
 from ancf_casadi.diagnostics import MAX_FLOOR, MAX_FLOOR_REFINED, check_precision, roundoff_estimate
-from ancf_casadi.diagnostics.extended import cable_element
+from ancf_casadi.diagnostics.extended import cable_element, covers
 from ancf_casadi.elements.cable import CABLE
 from ancf_casadi.kernels.kernel import element_kernel
-from ancf_casadi.solvers.refine import SWEEP_TOL, RefinedStep, _gmres, applies, refined_step
+from ancf_casadi.solvers.refine import SWEEP_TOL, RefinedStep, _gmres, refined_step
 
 E, H, P = 2e11, 0.01, 10.0
 EI = E * H**4 / 12
@@ -88,9 +88,9 @@ def test_the_axial_strain_of_a_stretched_cable_is_exact_to_round_off():
 
 
 def test_the_refined_step_applies_to_the_planar_cable_only():
-    assert applies(cantilever(10))
-    assert not applies(cantilever(10, "cable5"))
-    assert not applies(cantilever(10, "ne"))
+    assert covers(cantilever(10))
+    assert not covers(cantilever(10, "cable5"))
+    assert not covers(cantilever(10, "ne"))
     model = cantilever(10)
     call = object()
     assert refined_step(model, call, floor=0.01) is call  # below the floor the plain step is kept

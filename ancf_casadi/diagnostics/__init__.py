@@ -3,7 +3,11 @@
 * :mod:`.supports` — rigid-body motions that the supports leave free (a static solve would be singular);
 * :mod:`.size` — estimated memory and time against this machine, with a refusal and a warning limit;
 * :mod:`.precision` — the round-off floor of the scaled residual against the mesh (double precision);
-* :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings.
+* :mod:`.sanity` — a result's largest strain, its stability and plain-word warnings;
+* :mod:`.scaling` — the scaled units of a static problem, which the solvers share;
+* :mod:`.extended` — the planar cable's element energy in extended precision, and which models it covers.
+
+They import the model, the kernels and the assembly, never a solver or a result.
 """
 
 from ancf_casadi.diagnostics.precision import (

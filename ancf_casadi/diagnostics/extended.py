@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ancf_casadi.kernels.materials import Measure
 from ancf_casadi.kernels.quadrature import tensor_rule
+from ancf_casadi.model.loads import Gravity, PointForce
 
 _J = np.array([[0.0, 1.0], [-1.0, 0.0]])  # c = r_x^T J r_xx = r_x[0] r_xx[1] - r_x[1] r_xx[0]
 
@@ -114,3 +116,20 @@ def tangent_product(element_dofs: np.ndarray, hess: np.ndarray, v: np.ndarray, n
 def cable_hessian(ue, geom, mat, dtype=np.longdouble) -> np.ndarray:
     """The element Hessians (n_el, 8, 8) alone (:func:`cable_element`)."""
     return cable_element(ue, geom, mat, dtype)[2]
+
+
+def covers(model) -> bool:
+    """Whether the element Hessians evaluated here make the whole tangent of ``model``: one member of the planar
+    ``cable`` on the straight reference, the Green measure, Gauss kernels, dead loads (no load tangent), no
+    joints.  Where they do, :mod:`ancf_casadi.solvers.refine` refines the Newton step against them."""
+    beam, mat = model.beam, model.material
+    integration = getattr(model.integration, "value", model.integration)
+    return (
+        beam.element.name == "cable"
+        and beam.plain
+        and mat.measure is Measure.GREEN
+        and integration in ("auto", "gauss")
+        and all(isinstance(ld, (PointForce, Gravity)) for ld in model.loads)  # dead loads: no load tangent
+        and np.asarray(model.joints[0]).size == 0
+        and len(list(model.dofs.views())) == 1
+    )

@@ -32,6 +32,8 @@ import warnings
 
 import numpy as np
 
+from ancf_casadi.diagnostics.extended import covers
+from ancf_casadi.diagnostics.scaling import energy_scale
 from ancf_casadi.diagnostics.size import SizeWarning
 
 MAX_FLOOR = 1.5
@@ -47,19 +49,18 @@ def roundoff_estimate(model) -> float:
     kernel = select_kernel(beam.element, mat.law, measure=mat.measure, integration=model.integration)
     hess = np.abs(np.array(kernel.hessian(np.zeros(beam.element.n_dofs), beam.geom, mat.params)))
     d = model.dofs.scales()[model.dofs.element_dofs()[0]]
-    s = beam.length / (mat.E * beam.second_moment)
+    s = energy_scale(model)
     rows = (hess * d[:, None] * d[None, :]).sum(axis=1) * s
     return float(2 * np.finfo(float).eps * rows.max())
 
 
 def refined(model, solver=None) -> bool:
     """Whether the static solve of ``model`` by ``solver`` (``None``: not known yet) refines its Newton step in
-    extended precision (:mod:`ancf_casadi.solvers.refine`)."""
-    from ancf_casadi.solvers.refine import applies
-
+    extended precision (:mod:`ancf_casadi.solvers.refine`: Newton on LDL^T where :func:`.extended.covers` the
+    model)."""
     if solver is not None and getattr(solver, "linear_solver", None) not in ("auto", "ldl"):
         return False
-    return applies(model)
+    return covers(model)
 
 
 def check_precision(model, solver=None) -> float:

@@ -24,12 +24,12 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.diagnostics.scaling import scaling
 from ancf_casadi.kernels.blas import single_threaded
 from ancf_casadi.kernels.fields import PointField
 from ancf_casadi.kernels.materials import voigt_strain
 from ancf_casadi.kernels.quadrature import tensor_rule
 from ancf_casadi.model.constraints import Clamp
-from ancf_casadi.solvers.ipopt import _scaling
 
 STRAIN_LIMIT = 0.05
 STRETCH_LIMIT = 1.5
@@ -114,7 +114,7 @@ def _centreline_nodes(model, q) -> np.ndarray:
 
 def stability(model, x, lam: float) -> tuple[float | None, int]:
     """(lowest eigenvalue or None, number of negative eigenvalues) of the scaled, symmetrised tangent."""
-    d, s = _scaling(model)
+    d, s = scaling(model)
     K = model.functions.tangent(x, lam, model.mat, 0.0, model.p_default)
     D = ca.diag(ca.DM(d))
     Ks = s * (D @ K @ D)

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.diagnostics.scaling import scaling
 from ancf_casadi.kernels.blas import single_threaded
 from ancf_casadi.model.model import Model
 from ancf_casadi.model.points import pad3
 from ancf_casadi.progress import Progress
 from ancf_casadi.results.records import displacement_table
-from ancf_casadi.solvers.statics import Ipopt, Newton, _scaling
+from ancf_casadi.solvers.statics import Ipopt, Newton
 from ancf_casadi.status import Status
 
 log = logging.getLogger(__name__)
@@ -152,7 +153,7 @@ class _Tools:
     def __init__(self, model: Model):
         f = model.functions
         self.model = model
-        self.d, self.s = _scaling(model)
+        self.d, self.s = scaling(model)
         n = model.n_free
         z = ca.MX.sym("z", n)
         lam = ca.MX.sym("lam")

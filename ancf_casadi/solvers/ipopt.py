@@ -1,7 +1,7 @@
 """IPOPT for statics: the scaled total potential with the exact sparse Hessian, a tolerance that follows
 the round-off floor of the problem, and every result checked (and polished) on the model's own residual.
 
-See :mod:`ancf_casadi.solvers.statics` for the scaling.
+See :mod:`ancf_casadi.diagnostics.scaling` for the scaling.
 """
 
 from __future__ import annotations
@@ -13,14 +13,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.diagnostics.scaling import scaling
+from ancf_casadi.solvers.newton_step import step_function
 from ancf_casadi.status import Status, StepResult
-
-
-def _scaling(model) -> tuple[np.ndarray, float]:
-    beam = model.beam
-    d = model.x_scale
-    s = beam.length / (model.material.E * beam.second_moment)
-    return d, s
 
 
 class _Recorder(ca.Callback):
@@ -140,7 +135,7 @@ RESIDUAL_CONTRAST = 1e-2
 def roundoff_floor(model, lam: float = 0.0) -> float:
     """``eps * max_i sum_j |K_ij|`` of the scaled tangent ``s D K D`` at the reference: the round-off of the
     scaled gradient at scaled displacements of order one (one evaluation of the model's tangent)."""
-    d, s = _scaling(model)
+    d, s = scaling(model)
     K = model.functions.tangent(np.zeros(model.n_free), lam, model.mat, 0.0, model.p_default)
     if K.nnz() == 0:
         return 0.0
@@ -154,16 +149,14 @@ class PreparedIpopt:
     def __init__(self, options: Ipopt, model):
         self.options, self.model = options, model
         f = model.functions
-        d, s = _scaling(model)
+        d, s = scaling(model)
         self.d, self.s = d, s
         self.floor = roundoff_floor(model)
         self.tol = max(options.tol, options.roundoff * self.floor)
         # the polish: LDL^T for the symmetric tangent of conservative loads, as Newton (the sparse LU, with its
         # pivoting and symbolic analysis each call, was a quarter of IPOPT's solve at 10^4 cable elements); the
         # LU where the loads are not conservative, and where LDL^T fails
-        from ancf_casadi.solvers.statics import _step_function
-
-        self.step = _step_function(model, "ldl") if model.conservative else f.newton_step
+        self.step = step_function(model, "ldl") if model.conservative else f.newton_step
         z = ca.MX.sym("z", model.n_free)
         p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
         lam, mat = p[0], p[1:]

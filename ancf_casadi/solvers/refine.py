@@ -18,9 +18,10 @@ is not enough: at 10^5 elements ``I - M^-1 K`` has eigenvalues beyond 1 and it d
 few directions.  The Hessians are the model's own kernel in double (``hessian_precision="double"``, measured
 enough at 10^5 elements) or the independent evaluation in longdouble (``"extended"``, 10x slower).
 
-It applies to the planar ``cable`` on the straight reference with the Green measure, Gauss kernels, dead
-loads and no joints, and only where the mesh's round-off estimate exceeds :data:`REFINE_FLOOR` (below, the
-plain step converges as fast, and the refinement would only cost time).
+It applies where the extended-precision Hessians make the whole tangent
+(:func:`ancf_casadi.diagnostics.extended.covers`: the planar ``cable`` on the straight reference with the Green
+measure, Gauss kernels, dead loads and no joints), and only where the mesh's round-off estimate exceeds
+:data:`REFINE_FLOOR` (below, the plain step converges as fast, and the refinement would only cost time).
 """
 
 from __future__ import annotations
@@ -32,10 +33,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.diagnostics.extended import cable_hessian
+from ancf_casadi.diagnostics.extended import cable_hessian, covers
 from ancf_casadi.kernels.blas import single_threaded
-from ancf_casadi.kernels.materials import Measure
-from ancf_casadi.model.loads import Gravity, PointForce
 
 REFINE_FLOOR = 0.1  # the round-off estimate (E I / L^2) above which the step is refined
 REUSE_STEP = 1e-7  # extended Hessians are reused while the state stays this close (scaled) to theirs
@@ -44,21 +43,6 @@ CHUNK = 4096  # elements per block of the extended-precision Hessians (bounds th
 # extended precision) is below SWEEP_TOL of the step, or when STAGNANT restarts have not halved the best one
 KRYLOV, OUTER, SWEEP_TOL, STAGNANT, GMRES_TOL = 15, 4, 1e-5, 1, 1e-5
 HESSIAN_PRECISIONS = ("double", "extended")
-
-
-def applies(model) -> bool:
-    """Whether the refined step applies to ``model`` (see the module documentation)."""
-    beam, mat = model.beam, model.material
-    integration = getattr(model.integration, "value", model.integration)
-    return (
-        beam.element.name == "cable"
-        and beam.plain
-        and mat.measure is Measure.GREEN
-        and integration in ("auto", "gauss")
-        and all(isinstance(ld, (PointForce, Gravity)) for ld in model.loads)  # dead loads: no load tangent
-        and np.asarray(model.joints[0]).size == 0
-        and len(list(model.dofs.views())) == 1
-    )
 
 
 @dataclass
@@ -233,6 +217,6 @@ def _stagnant(hist: list[float]) -> bool:
 def refined_step(model, call, floor: float):
     """The refined step for ``model`` where it applies and the round-off estimate ``floor`` exceeds
     :data:`REFINE_FLOOR`; otherwise ``call`` unchanged."""
-    if floor <= REFINE_FLOOR or not applies(model):
+    if floor <= REFINE_FLOOR or not covers(model):
         return call
     return RefinedStep(model)

@@ -3,7 +3,8 @@
 Both work in scaled variables ``z = x / d`` (``d`` = beam length for positions, 1 for
 gradients) on the scaled objective ``s * Pi`` with ``s = L / (E I)``: a scaled gradient of 1 is then a
 generalised force of ``E I / L^2``, the force that bends the beam by about its length.  Raw ANCF energies
-(E = 2e11 Pa) leave IPOPT far from its tolerances; scaled, it stops on ``tol`` in a few iterations.
+(E = 2e11 Pa) leave IPOPT far from its tolerances; scaled, it stops on ``tol`` in a few iterations
+(:mod:`ancf_casadi.diagnostics.scaling`).  The Newton step Function is built in :mod:`.newton_step`.
 
 A solver is a frozen options object; ``prepare(model)`` builds its casadi objects once, and the
 prepared solver is reused for every load step (the load factor is a parameter of the graphs).
@@ -15,14 +16,15 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
-from ancf_casadi.assembly.functions import STATIC_INPUTS
+from ancf_casadi import diagnostics
+from ancf_casadi.diagnostics.scaling import scaling
 from ancf_casadi.kernels.compiled import FastCall
 from ancf_casadi.model.model import Model
 from ancf_casadi.results.solution import StaticSolution
-from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, _scaling, roundoff_floor
+from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, roundoff_floor
+from ancf_casadi.solvers.newton_step import early_linsol, step_function
 from ancf_casadi.solvers.refine import refined_step
 from ancf_casadi.status import SolveError, Status, StepResult
 
@@ -72,35 +74,6 @@ class Newton:
         return PreparedNewton(self, model)
 
 
-def _step_function(model: Model, solver: str, linsol: ca.Linsol | None = None) -> ca.Function:
-    """``(x, lam, mat, t, p) -> (R, dx)`` with ``K dx = -R`` by ``solver`` (built once per prepared solver), through
-    ``linsol`` if it is for the tangent's pattern."""
-    f = model.functions
-    if solver == "csparse":
-        return f.newton_step
-    x, lam, mat, t = ca.MX.sym("x", model.n_free), ca.MX.sym("lam"), ca.MX.sym("mat", 3), ca.MX.sym("t")
-    p = ca.MX.sym("p", model.n_params)
-    # the ``_up`` Functions at the supports' values, as ``residual`` and ``tangent`` call them: one call level
-    # less, so one copy of the tangent's nonzeros less in the work vector (8 bytes per nonzero)
-    upv = ca.DM(model.u_fixed[model.fixed])
-    R = f.residual_up(x, upv, lam, mat, t, p)
-    K = f.tangent_up(x, upv, lam, mat, t, p)
-    dx = -(linsol.solve(K, R) if linsol is not None and linsol.sparsity() == K.sparsity() else ca.solve(K, R, solver))
-    return ca.Function(f"newton_step_{solver}", [x, lam, mat, t, p], [R, dx], list(STATIC_INPUTS), ["R", "dx"])
-
-
-def _early_linsol(model: Model, solver: str) -> ca.Linsol | None:
-    """The factorisation's symbolic analysis on the elastic tangent's pattern, before the model's Functions are
-    built: its temporaries (about 10 kB per `ne` element) then do not come on top of theirs.  Used where the
-    loads add no entries to the pattern (dead loads); ``None`` for the LU, or where the graphs exist already."""
-    if solver != "ldl" or "functions" in vars(model):
-        return None
-    try:
-        return ca.Linsol("newton_linsol", solver, model.scatter.sparsity)
-    except RuntimeError:  # a pattern the solver refuses (not symmetric): the solve decides
-        return None
-
-
 @dataclass
 class PreparedNewton:
     options: Newton
@@ -109,20 +82,18 @@ class PreparedNewton:
     s: float = field(init=False)
 
     def __post_init__(self):
-        from ancf_casadi.diagnostics import roundoff_estimate
-
-        self.d, self.s = _scaling(self.model)
+        self.d, self.s = scaling(self.model)
         solver = self.options.linear_solver
         if solver == "auto":
             solver = "ldl" if self.model.conservative else "csparse"
         self.linear_solver = solver
-        linsol = _early_linsol(self.model, solver)
+        linsol = early_linsol(self.model, solver)
         self.residual = self.model.functions.residual
         # numpy in, numpy out through casadi's buffers: no DM conversion per iteration
-        self.step = FastCall(_step_function(self.model, solver, linsol))
+        self.step = FastCall(step_function(self.model, solver, linsol))
         self._fallback: FastCall | None = None
         try:
-            self.floor = roundoff_estimate(self.model)
+            self.floor = diagnostics.roundoff_estimate(self.model)
         except (AttributeError, ValueError, RuntimeError, IndexError):  # a model the one-element estimate cannot read
             self.floor = 0.0
         self._accept = max(self.options.tol, STEP_RESIDUAL_BOUND, self.floor)
@@ -286,8 +257,6 @@ def solve_static(
     :class:`StaticSolution`; raises :class:`SolveError` (carrying the partial solution) on failure unless
     ``raise_on_failure`` is false.  ``prepared`` reuses a solver prepared for this model.
     """
-    from ancf_casadi import diagnostics
-
     solver = Ipopt() if solver is None else solver
     stepping = Stepping() if stepping is None else stepping
     if not isinstance(stepping, Stepping):
