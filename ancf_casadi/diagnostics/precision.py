@@ -35,6 +35,7 @@ import numpy as np
 from ancf_casadi.diagnostics.extended import covers
 from ancf_casadi.diagnostics.scaling import energy_scale
 from ancf_casadi.diagnostics.size import SizeWarning
+from ancf_casadi.kernels.preintegration import select_kernel
 
 MAX_FLOOR = 1.5
 MAX_FLOOR_REFINED = 12.0  # 10^5 planar cables (estimate 10.7) measured; beyond, not
@@ -43,8 +44,6 @@ WARN_FLOOR = 0.1
 
 def roundoff_estimate(model) -> float:
     """Estimated round-off floor of the scaled residual (in units of ``E I / L^2``), from one element."""
-    from ancf_casadi.kernels.preintegration import select_kernel
-
     beam, mat = model.beam, model.material
     kernel = select_kernel(beam.element, mat.law, measure=mat.measure, integration=model.integration)
     hess = np.abs(np.array(kernel.hessian(np.zeros(beam.element.n_dofs), beam.geom, mat.params)))

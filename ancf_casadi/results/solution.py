@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ancf_casadi.diagnostics.sanity import Sanity, assess
 from ancf_casadi.results.records import displacement_table, point_record
 from ancf_casadi.status import Status
 
@@ -40,10 +41,8 @@ class StaticSolution:
         return self.model.full(self.x)
 
     @cached_property
-    def sanity(self):
+    def sanity(self) -> Sanity:
         """Largest strain, stability and warnings (:func:`ancf_casadi.diagnostics.assess`, computed once)."""
-        from ancf_casadi.diagnostics import assess
-
         return assess(self)
 
     @property
