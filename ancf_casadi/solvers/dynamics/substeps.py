@@ -10,9 +10,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from ancf_casadi.results.solution import Status
 from ancf_casadi.solvers.dynamics.base import Newton, State, Step
 from ancf_casadi.solvers.dynamics.protocols import Stepper
+from ancf_casadi.status import Status
 
 MAX_HALVINGS = 10
 
