@@ -29,7 +29,7 @@ def run(name: str, out: Path) -> dict:
 
 
 def test_every_example_is_tested():
-    tested = {"cantilever_elastica", "rollup", "pendulum", "arch_limit_point"}
+    tested = {"cantilever_elastica", "rollup", "pendulum", "arch_limit_point", "identify_stiffness"}
     assert {p.stem for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -85,3 +85,15 @@ def test_arch_passes_its_limit_point(tmp_path):
     assert r["events"][0].kind.value == "limit_point"
     after = np.flatnonzero(r["load"] < r["limit"] - 1.0)
     assert not r["stable"][after[after > np.argmax(r["load"])]].any()  # the falling branch is unstable
+
+
+def test_identification_recovers_the_modulus(tmp_path):
+    r = run("identify_stiffness", tmp_path)
+    # The data are the forward solution for E = 2e11 (the reference) plus noise of 1e-4 m: the estimate must
+    # lie within 4 of its own standard deviations of it (measured: 0.12 with the script's fixed seed).
+    assert abs(r["E"] - 2e11) < 4 * r["std"]
+    # Linearised, std(E) / E = noise / |du/dlog E| over the 10 readings, about 1e-4 to 3e-4 here (measured
+    # 2.1e-4): a far larger value would mean a wrong Jacobian or a wrong noise scale.
+    assert 5e-5 < r["std"] / 2e11 < 1e-3
+    # the tip reading is the elastica's at P L^2 / EI = 3 (Mattiasson 1981: -uy / L = 0.60325) within the noise
+    assert r["clean"][-1] == pytest.approx(-0.60325, abs=5e-4)
