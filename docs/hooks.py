@@ -27,6 +27,8 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "docs" / "examples"
 STUDY_FIGURES = {"img/work_precision_elastica.png": ROOT / "studies" / "figures" / "work_precision_elastica.png"}
 EXAMPLE_TIMEOUT_S = 300
+# the gallery's order (scripts not named here follow, by name)
+ORDER = ("cantilever_elastica", "rollup", "arch_limit_point", "pendulum", "identify_stiffness")
 
 
 def first_paragraph(doc: str | None) -> str:
@@ -121,6 +123,10 @@ def run_example(script: Path, out_dir: Path) -> Path:
     return png
 
 
+def gallery_position(script: Path) -> tuple[int, str]:
+    return (ORDER.index(script.stem) if script.stem in ORDER else len(ORDER), script.stem)
+
+
 def gallery(config: MkDocsConfig, files: Files) -> str:
     """Run the examples, add their figures to ``files``; returns the gallery page."""
     out = [
@@ -130,16 +136,19 @@ def gallery(config: MkDocsConfig, files: Files) -> str:
         "reference. Run one with `python docs/examples/NAME.py`.\n",
     ]
     with tempfile.TemporaryDirectory() as tmp:
-        for script in sorted(EXAMPLES.glob("*.py")):
+        scripts = sorted(EXAMPLES.glob("*.py"), key=gallery_position)
+        for script in scripts:
             png = run_example(script, Path(tmp))
             uri = f"examples/{png.name}"
             files.append(File.generated(config, uri, content=png.read_bytes()))
             source = script.read_text(encoding="utf-8")
-            doc = ast.get_docstring(ast.parse(source)) or ""
-            title = script.stem.replace("_", " ").capitalize()
+            doc = " ".join((ast.get_docstring(ast.parse(source)) or "").split())
+            title, colon, rest = doc.partition(": ")
+            if not colon or len(title) > 60:  # no short title before a colon: the script's name
+                title, rest = script.stem.replace("_", " ").capitalize(), doc
             out += [
                 f"## {title}\n",
-                " ".join(doc.split()) + "\n",
+                rest[:1].upper() + rest[1:] + "\n",
                 f"![{title}]({uri})\n",
                 f'??? example "`docs/examples/{script.name}`"\n',
                 "    ```python",
