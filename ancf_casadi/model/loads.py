@@ -46,6 +46,7 @@ from ancf_casadi.model.dofs import DofMap
 from ancf_casadi.model.frames import has_frame, point_operators, section_rotation
 from ancf_casadi.model.history import History
 from ancf_casadi.model.moment_work import local_components, local_rotation_work
+from ancf_casadi.model.planar import FORCE, MOMENT, planar_form
 from ancf_casadi.model.rotation import section_angle
 
 
@@ -161,6 +162,10 @@ class PointForce(_Scaled):
         s = shape_values(beam.element, beam.geom, xi)[0]
         return dofs.element_dofs()[e].tolist(), expand(s, beam.dim)
 
+    def planar(self) -> PointForce:
+        """This force on a planar beam, X and Y (a ValueError naming the kind if Z is not zero)."""
+        return planar_form(self, FORCE)
+
     def generalized_force(self, dofs: DofMap) -> np.ndarray:
         """The generalised force of ``value`` over all coordinates."""
         idx, N = self._operator(dofs)
@@ -193,6 +198,10 @@ class Gravity:
         _vector("value", self.value, dofs.beam.dim)
         if material is not None and material.density is None:
             raise ValueError("density: gravity needs the material's density")
+
+    def planar(self) -> Gravity:
+        """This acceleration on a planar beam, X and Y (a ValueError naming the kind if Z is not zero)."""
+        return planar_form(self, FORCE)
 
     def generalized_force(self, dofs: DofMap, density: float) -> np.ndarray:
         views = dofs.views()
@@ -265,6 +274,10 @@ class PointMoment(_Scaled):
                 raise ValueError(f"value: a planar moment is one finite number M_z, got {self.value!r}")
             return np.array([0.0, 0.0, v[0]])
         return _vector("value", self.value, 3)
+
+    def planar(self) -> PointMoment:
+        """This moment on a planar beam, M_z (a ValueError naming the kind if M_x or M_y is not zero)."""
+        return planar_form(self, MOMENT, scalar=True)
 
     def _moment(self, ctx: AssemblyContext) -> list:
         """(M_x, M_y, M_z) at the context's time, each a number or an MX."""
@@ -366,6 +379,11 @@ class FollowerForce(_Scaled):
         if not has_frame(dofs):
             name = dofs.beam.element.name
             raise ValueError(f"kind: element {name!r} has no section frame for a 'follower' force to turn with")
+
+    def planar(self) -> FollowerForce:
+        """This force on a planar beam, X and Y of its reference components (in the plane the frame of r_X
+        and r_Y turns as r_X does); a ValueError naming the kind if Z is not zero."""
+        return planar_form(self, FORCE)
 
     def terms(self, ctx: AssemblyContext) -> LoadTerms:
         dofs, dim = self._on(ctx.dofs), ctx.dofs.beam.dim
