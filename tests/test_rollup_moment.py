@@ -44,8 +44,8 @@ def test_a_cable_in_the_rollup_takes_the_moment_on_r_x():
 
 
 def test_the_selection_puts_a_section_moment_on_r_x_for_a_cable():
-    from ancf_casadi.selection.models import _with_element
+    from ancf_casadi.selection.remesh import with_element
 
     template = rollup.model("ne", 4)
-    assert _with_element(template, "cable5", 4).loads[0].formulation is ac.MomentFormulation.ROTATION
-    assert _with_element(template, "ne_ans", 8).loads[0].formulation is ac.MomentFormulation.SECTION
+    assert with_element(template, "cable5", 4).loads[0].formulation is ac.MomentFormulation.ROTATION
+    assert with_element(template, "ne_ans", 8).loads[0].formulation is ac.MomentFormulation.SECTION

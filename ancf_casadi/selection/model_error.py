@@ -69,13 +69,18 @@ def shear_ratio(model) -> float:
 
 def bending_strain_ratio(model, q) -> float:
     """``C mean((h kappa)^2)`` of a planar cable's nodal coordinates ``q`` (full vector): the turn of r_X
-    between the nodes of each element over its length, averaged over the elements."""
+    from its reference between the nodes of each element over its length (the change of curvature, which
+    strains the section), averaged over the elements."""
     b = model.beam
-    nodes = np.asarray(q, dtype=float).reshape(b.n_nodes, -1, b.element.dim)
-    r_x = nodes[:, 1, :2]
-    theta = np.unwrap(np.arctan2(r_x[:, 1], r_x[:, 0]))
-    kappa = np.diff(theta) / b.element_length
+    theta = [_tangent_angles(b, v) for v in (q, model.q_ref)]
+    kappa = np.diff(theta[0] - theta[1]) / b.element_length
     return STRAIN_COEFF * float(np.mean((b.height * kappa) ** 2))
+
+
+def _tangent_angles(beam, q) -> np.ndarray:
+    """The angle of r_X at each node of a planar cable's nodal coordinates ``q`` (unwrapped)."""
+    r_x = np.asarray(q, dtype=float).reshape(beam.n_nodes, -1, beam.element.dim)[:, 1, :2]
+    return np.unwrap(np.arctan2(r_x[:, 1], r_x[:, 0]))
 
 
 def clamp_layer_ratio(model, q) -> float:

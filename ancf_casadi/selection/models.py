@@ -46,118 +46,32 @@ model's mesh with generalized-alpha at the smallest step tried (dynamics).
 from __future__ import annotations
 
 import math
-import statistics
-import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from functools import partial
-from typing import TypeVar
 
 import numpy as np
 
 from ancf_casadi.elements import get_element
-from ancf_casadi.kernels.materials import Law, Material
+from ancf_casadi.kernels.materials import Law
 from ancf_casadi.kernels.preintegration import select_kernel
-from ancf_casadi.model.constraints import Symmetry
-from ancf_casadi.model.loads import Gravity, MomentFormulation, PointForce, PointMoment
 from ancf_casadi.model.mesh import Beam
 from ancf_casadi.model.model import Model
-from ancf_casadi.selection.estimate import NOMINAL_ORDER, Estimate, asymptotic, richardson
+from ancf_casadi.selection.estimate import NOMINAL_ORDER, Estimate, asymptotic, richardson, static_tip
 from ancf_casadi.selection.model_error import cable_terms, physics_record, shear_ratio
+from ancf_casadi.selection.records import SAFETY, Candidate, Choice, median_cpu, requested_tol
+from ancf_casadi.selection.remesh import check_remeshable, planar_model, with_element
+from ancf_casadi.selection.steps import choose_dynamic
 
-T = TypeVar("T")
+__all__ = ["SAFETY", "Candidate", "Choice", "choose_model", "from_description", "median_cpu", "shear_ratio"]
+
 RIGID_FAMILIES = (("cable5", 1), ("cable", 2))  # (element, coarsest mesh)
 DEFORMABLE_FAMILIES = (("ne_ans", 5), ("ne", 5))
 SPATIAL_FAMILIES = (("ne3d_eas", 5), ("shen", 5))
 SECTIONS = ("auto", "rigid", "deformable")
+# the static quantities by name (a function of the model is the other kind of quantity)
+QUANTITIES = {"tip": "tip displacement", "tip displacement": "tip displacement"}
 REFERENCE_MESH = 100
-SAFETY = 0.7
-
-
-@dataclass(frozen=True)
-class Candidate:
-    element: str
-    n_elements: int
-    integrator: str | None
-    dt: float | None
-    estimated_error: float
-    cpu_s: float
-    meets: bool
-    model_error: float = 0.0
-
-    def as_dict(self) -> dict:
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
-
-
-@dataclass(frozen=True)
-class Choice:
-    """The chosen model and the record of how it was chosen (``as_dict()`` is the ``model`` record)."""
-
-    element: str
-    n_elements: int
-    integrator: str | None
-    dt: float | None
-    estimated_error: float
-    tol: float
-    quantity: str
-    model: Model
-    estimate: Estimate | None
-    candidates: tuple[Candidate, ...] = ()
-    reference: dict = field(default_factory=dict)
-    met: bool = True
-    physics: dict = field(default_factory=dict)
-
-    @property
-    def cpu_s(self) -> float:
-        return next(c.cpu_s for c in self.candidates if self._is(c))
-
-    def _is(self, c: Candidate) -> bool:
-        return (c.element, c.n_elements, c.integrator, c.dt) == (
-            self.element,
-            self.n_elements,
-            self.integrator,
-            self.dt,
-        )
-
-    def as_dict(self) -> dict:
-        return {
-            "element": self.element,
-            "n_elements": self.n_elements,
-            "integrator": self.integrator,
-            "dt": self.dt,
-            "estimated_error": self.estimated_error,
-            "tol": self.tol,
-            "met": self.met,
-            "quantity": self.quantity,
-            "physics": self.physics,
-            "estimate": self.estimate.as_dict() if self.estimate else None,
-            "cpu_s": self.cpu_s,
-            "reference": self.reference,
-            "candidates": [c.as_dict() for c in self.candidates],
-        }
-
-
-def _planar(model: Model) -> Model:
-    """A planar copy of a spatial model loaded and supported in the X–Y plane (ValueError if it is not)."""
-    loads: list = []
-    for ld in model.loads:
-        if getattr(ld, "value", None) is None:
-            raise ValueError("loads: a load with a time history has no static model to choose")
-        if isinstance(ld, (PointForce, Gravity)):
-            assert ld.value is not None
-            if abs(ld.value[2]) > 0:
-                raise ValueError("loads: out-of-plane load, the scene needs a spatial element")
-            loads.append(replace(ld, value=tuple(ld.value[:2])))
-        elif isinstance(ld, PointMoment):
-            v = tuple(np.atleast_1d(np.asarray(ld.value, dtype=float)))
-            if len(v) == 3 and (v[0] or v[1]):
-                raise ValueError("loads: out-of-plane moment, the scene needs a spatial element")
-            loads.append(replace(ld, value=float(v[-1])))
-    m = model.material
-    mat = Material(Law.PLANE_STRESS, m.E, m.nu, m.density, m.shear_factor, m.measure)
-    constraints = [c for c in model.constraints if not isinstance(c, Symmetry)]
-    beam = Beam(get_element("ne"), model.beam.length, model.beam.height, model.beam.width, model.beam.n_elements)
-    return Model(beam, mat, tuple(constraints), tuple(loads))
 
 
 def from_description(desc: Mapping) -> Model:
@@ -178,27 +92,15 @@ def _on_fresh_copy(qfun: Callable, model: Model):
     return qfun(replace(model))
 
 
-def median_cpu(fn: Callable[[], T], repeats: int = 3) -> tuple[float, T]:
-    """Median process time of ``fn`` over ``repeats`` runs (one run if the first takes over 0.1 s) and its
-    last result."""
-    t0 = time.process_time()
-    out = fn()
-    times = [time.process_time() - t0]
-    while len(times) < repeats and times[0] <= 0.1:
-        t0 = time.process_time()
-        out = fn()
-        times.append(time.process_time() - t0)
-    return statistics.median(times), out
-
-
-def _static_quantity(quantity) -> tuple[str, Callable]:
+def static_quantity(quantity) -> tuple[str, Callable]:
+    """(name, function of the model) of a static quantity of interest: a name of :data:`QUANTITIES` or a
+    function of the model; a ValueError naming ``quantity`` otherwise."""
     if callable(quantity):
         return getattr(quantity, "__name__", "quantity"), quantity
-    if quantity in ("tip", "tip displacement"):
-        from ancf_casadi.selection.estimate import static_tip
-
-        return "tip displacement", static_tip
-    raise ValueError(f"quantity: unknown quantity {quantity!r}; use 'tip' or a function of the model")
+    if isinstance(quantity, str) and quantity in QUANTITIES:
+        return QUANTITIES[quantity], static_tip
+    known = ", ".join(repr(q) for q in QUANTITIES)
+    raise ValueError(f"quantity: unknown quantity {quantity!r}; known: {known}, or a function of the model")
 
 
 def choose_model(
@@ -233,9 +135,9 @@ def choose_model(
     else:
         raise ValueError(f"model_or_description: expected a Model or a mapping, got {type(model_or_description)}")
     if t_end is not None:
-        from ancf_casadi.selection.steps import choose_dynamic
-
         return choose_dynamic(template, tol, rtol, t_end, dt, integrators, min_dt, repeats)
+    check_remeshable(template)
+    static_quantity(quantity)
     return _choose_static(template, tol, rtol, quantity, section, max_elements, repeats)
 
 
@@ -243,7 +145,7 @@ def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int
     spatial = template.beam.dim == 3
     if spatial:
         try:
-            template, spatial = _planar(template), False
+            template, spatial = planar_model(template), False
         except ValueError:
             pass
     if spatial:
@@ -254,26 +156,8 @@ def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int
     return template, fams + ([] if section == "rigid" else [(e, n, False) for e, n in DEFORMABLE_FAMILIES])
 
 
-def _with_element(template: Model, element: str, n: int) -> Model:
-    """``template`` meshed with ``n`` elements of ``element``; a moment on the section (``"section"``) becomes
-    one on r_X for an element without a section (a cable's section stays normal to r_X: the same turn)."""
-    b = template.beam
-    el = get_element(element)
-    threads = 2 if template.beam.dim == 3 else 1
-    loads = template.loads
-    if not el.has_section:
-        loads = tuple(_on_centreline(ld) for ld in loads)
-    return replace(template, beam=Beam(el, b.length, b.height, b.width, n), loads=loads, threads=threads)
-
-
-def _on_centreline(load):
-    if isinstance(load, PointMoment) and load.formulation is MomentFormulation.SECTION:
-        return replace(load, formulation=MomentFormulation.ROTATION)
-    return load
-
-
 def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats) -> Choice:
-    name, qfun = _static_quantity(quantity)
+    name, qfun = static_quantity(quantity)
     template, families = _families(template, section)
     phi = 0.0 if section == "rigid" else shear_ratio(template)
     physics = physics_record(section, template)
@@ -291,14 +175,15 @@ def _choose_static(template, tol, rtol, quantity, section, max_elements, repeats
         if won is not None and (best is None or won[0] < best[0]):
             best = won
     reference = _reference_static(template, qfun, repeats)
+    bound = requested_tol(tol, rtol)
     if best is None:
         last = min(candidates, key=lambda c: c.estimated_error)
-        m = _with_element(template, last.element, last.n_elements)
-        return Choice(last.element, last.n_elements, None, None, last.estimated_error, _limit(tol, rtol), name,
+        m = with_element(template, last.element, last.n_elements)
+        return Choice(last.element, last.n_elements, None, None, last.estimated_error, bound, name,
                       m, None, tuple(candidates), reference, met=False, physics=physics)  # fmt: skip
     cpu, cand, est, m = best
     reference["saving"] = reference["cpu_s"] / cpu if cpu > 0 else math.inf
-    return Choice(cand.element, cand.n_elements, None, None, cand.estimated_error, _limit(tol, rtol), name, m, est,
+    return Choice(cand.element, cand.n_elements, None, None, cand.estimated_error, bound, name, m, est,
                   tuple(candidates), reference, physics=physics)  # fmt: skip
 
 
@@ -313,7 +198,7 @@ def _refine(template, element, n0, rigid, model_rel, request, max_elements, repe
     meshes, values, out = [], [], []
     n, strained, pending = n0, False, None
     while n <= max_elements:
-        m = _with_element(template, element, n)
+        m = with_element(template, element, n)
         cpu, value = median_cpu(partial(_on_fresh_copy, qfun, m), repeats)
         meshes.append(n)
         values.append(np.asarray(value, dtype=float))
@@ -361,12 +246,8 @@ def _next_mesh(n: int, est: Estimate | None, err: float, target: float) -> int:
     return int(math.ceil(min(max(predicted, 1.25 * n), 4.0 * n)))
 
 
-def _limit(tol, rtol) -> float:
-    return tol if tol is not None else rtol
-
-
 def _reference_static(template: Model, qfun, repeats: int) -> dict:
     element = "ne" if template.beam.dim == 2 else "shen"
-    m = _with_element(template, element, REFERENCE_MESH)
+    m = with_element(template, element, REFERENCE_MESH)
     cpu, _ = median_cpu(lambda: qfun(replace(m)), repeats)
     return {"element": element, "n_elements": REFERENCE_MESH, "cpu_s": cpu}

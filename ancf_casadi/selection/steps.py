@@ -11,7 +11,7 @@ import numpy as np
 
 from ancf_casadi.model.model import Model
 from ancf_casadi.selection.estimate import Estimate, step_doubling
-from ancf_casadi.selection.models import SAFETY, Candidate, Choice, _limit, median_cpu
+from ancf_casadi.selection.records import SAFETY, Candidate, Choice, median_cpu, requested_tol
 
 
 def step_candidates(model: Model, integrator, t_end: float, dt: float, tol, rtol, min_dt: float, repeats: int):
@@ -64,11 +64,12 @@ def choose_dynamic(template: Model, tol, rtol, t_end: float, dt: float, integrat
     reference = {"integrator": "generalized_alpha", "dt": 1e-3, "cpu_s": ref_cpu}
     el, n = template.beam.element.name, template.beam.n_elements
     name = "tip history"
+    bound = requested_tol(tol, rtol)
     if best is None:
         last = min(candidates, key=lambda c: c.estimated_error)
-        return Choice(el, n, last.integrator, last.dt, last.estimated_error, _limit(tol, rtol), name, template, None,
+        return Choice(el, n, last.integrator, last.dt, last.estimated_error, bound, name, template, None,
                       tuple(candidates), reference, met=False)  # fmt: skip
     cand, est, _ = best
     reference["saving"] = ref_cpu / cand.cpu_s if cand.cpu_s > 0 else math.inf
-    return Choice(el, n, cand.integrator, cand.dt, cand.estimated_error, _limit(tol, rtol), name, template, est,
+    return Choice(el, n, cand.integrator, cand.dt, cand.estimated_error, bound, name, template, est,
                   tuple(candidates), reference)  # fmt: skip
