@@ -138,7 +138,7 @@ def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: st
 
 def _picture_options(args, analysis) -> PictureOptions:
     """The pictures asked for on the command line; frames (animation, VTK) need a path or a dynamic run."""
-    from ancf_casadi.app.scene import StaticAnalysis
+    from ancf_casadi.app.analysis import StaticAnalysis
 
     for flag in ("animate", "vtk"):
         if getattr(args, flag, False) and isinstance(analysis, StaticAnalysis):
@@ -170,7 +170,8 @@ def _failed_record(model, status: Status, detail: str) -> dict:
 
 
 def cmd_solve(args) -> int:
-    from ancf_casadi.app.scene import DynamicAnalysis, PathAnalysis, SceneError, load_scene
+    from ancf_casadi.app.analysis import DynamicAnalysis, PathAnalysis
+    from ancf_casadi.app.scene import SceneError, load_scene
 
     out = Path(args.out)
     with warnings.catch_warnings(record=True) as caught:
@@ -187,7 +188,7 @@ def cmd_solve(args) -> int:
         request = scene.auto
         if args.tol is not None or args.rtol is not None:
             try:
-                request = AutoModel(args.tol, args.rtol)
+                request = AutoModel(args.tol, args.rtol, scene.auto.quantity if scene.auto else "tip")
             except ValueError as exc:
                 return _fail(str(exc))
         chosen = None

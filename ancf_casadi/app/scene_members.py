@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from ancf_casadi.app.scene_tables import SceneError, check_table, under
 from ancf_casadi.model.geometry import Arc, Curve, Geometry, Straight
 from ancf_casadi.model.mesh import Beam
 from ancf_casadi.model.structure import Joint, Member, Structure
@@ -30,69 +31,42 @@ CURVE_KEYS = {"points", "tangents", "normals"}
 JOINT_KEYS = {"kind", "a", "b", "at_a", "at_b"}
 
 
-class SceneError(ValueError):
-    """A scene file error; the message starts with the offending key."""
-
-
-TableError = SceneError
-
-
-def check_table(data, name: str, allowed: set[str], required=frozenset()) -> dict:
-    if not isinstance(data, dict):
-        raise TableError(f"{name}: must be a table")
-    for k in data:
-        if k not in allowed:
-            raise TableError(f"{name}.{k}: unknown key; allowed: {', '.join(sorted(allowed))}")
-    for k in sorted(required):
-        if k not in data:
-            raise TableError(f"{name}.{k}: missing")
-    return data
-
-
-def _under(where: str, exc: ValueError, keys: dict[str, str]) -> TableError:
-    param, sep, rest = str(exc).partition(":")
-    if sep and " " not in param.strip():
-        key = keys.get(param.strip(), param.strip())
-        return TableError(f"{where}.{key}:{rest}")
-    return TableError(f"{where}: {exc}")
-
-
 def geometry(d: dict, where: str) -> Geometry | None:
     """The geometry of a beam or member table (None: the default straight beam along X)."""
     given = [k for k in ("direction", "arc", "curve") if k in d]
     if len(given) > 1:
-        raise TableError(f"{where}.{given[1]}: give one of direction, arc, curve")
+        raise SceneError(f"{where}.{given[1]}: give one of direction, arc, curve")
     start = d.get("start", (0.0, 0.0, 0.0))
     if "arc" in d:
         if "normal" in d:
-            raise TableError(f"{where}.normal: an arc takes its normal in the arc table")
+            raise SceneError(f"{where}.normal: an arc takes its normal in the arc table")
         a = check_table(d["arc"], f"{where}.arc", ARC_KEYS, {"radius"})
         if ("angle" in a) == ("degrees" in a):
-            raise TableError(f"{where}.arc.angle: give the angle (radians) or degrees, one of them")
+            raise SceneError(f"{where}.arc.angle: give the angle (radians) or degrees, one of them")
         angle: Any = a.get("angle")
         if "degrees" in a:
             deg = a["degrees"]
             if isinstance(deg, bool) or not isinstance(deg, (int, float)):
-                raise TableError(f"{where}.arc.degrees: must be a number, got {deg!r}")
+                raise SceneError(f"{where}.arc.degrees: must be a number, got {deg!r}")
             angle = math.radians(deg)
         try:
             return Arc(a["radius"], angle, start, a.get("tangent", (1.0, 0.0, 0.0)), a.get("normal", (0.0, 1.0, 0.0)))
         except ValueError as exc:
             keys = {"origin": "start", "angle": "degrees" if "degrees" in a else "angle"}
-            raise _under(f"{where}.arc", exc, keys) from None
+            raise under(f"{where}.arc", exc, keys) from None
     if "curve" in d:
         c = check_table(d["curve"], f"{where}.curve", CURVE_KEYS, {"points"})
         try:
             return Curve(_tuples(c["points"]), _tuples(c.get("tangents")), _tuples(c.get("normals")))
         except ValueError as exc:
             key = str(exc).partition(":")[0].split("[")[0]
-            raise _under(f"{where}.curve", exc, {str(exc).partition(":")[0]: key}) from None
+            raise under(f"{where}.curve", exc, {str(exc).partition(":")[0]: key}) from None
     if not ({"start", "direction", "normal"} & set(d)):
         return None
     try:
         return Straight(start, d.get("direction", (1.0, 0.0, 0.0)), d.get("normal"))
     except ValueError as exc:
-        raise _under(where, exc, {"origin": "start"}) from None
+        raise under(where, exc, {"origin": "start"}) from None
 
 
 def _tuples(value):
@@ -101,29 +75,23 @@ def _tuples(value):
     return value
 
 
-def beam(data, where: str = "beam", template: str | None = None, defaults: dict | None = None) -> Beam:
-    """The beam of a ``[beam]`` or ``[[member]]`` table; with a ``template`` element (a model chosen to a
-    tolerance) element and mesh may be omitted; ``defaults`` fill element, height, width."""
+def beam(data, where: str = "beam", defaults: dict | None = None) -> Beam:
+    """The beam of a ``[beam]`` or ``[[member]]`` table; ``defaults`` fill the keys it omits (a member's
+    element, height and width from the first member's; element and mesh of a model chosen to a tolerance)."""
     extra = {"name"} if where != "beam" else set()
     d = check_table(data, where, BEAM_KEYS | GEOMETRY_KEYS | extra)
     d = (defaults or {}) | d
-    if template:  # the selection replaces element and mesh: a template serves
-        d = {"element": template, "elements": 1 if "curve" in d else None} | d
-        if d["elements"] is None:
-            from ancf_casadi.app.auto import TEMPLATE_ELEMENTS
-
-            d["elements"] = TEMPLATE_ELEMENTS
     required = {"height", "width", "element", "elements"} | (set() if {"arc", "curve"} & set(d) else {"length"})
     for k in sorted(required):
         if k not in d:
-            raise TableError(f"{where}.{k}: missing")
+            raise SceneError(f"{where}.{k}: missing")
     geom = geometry(d, where)
     key = next((k for k in ("arc", "curve", "direction", "start") if k in d), "start")
     try:
         length: Any = d.get("length")  # None: the geometry's length
         return Beam(d["element"], length, d["height"], d["width"], d["elements"], geom)
     except ValueError as exc:
-        raise _under(where, exc, {"n_elements": "elements", "geometry": key}) from None
+        raise under(where, exc, {"n_elements": "elements", "geometry": key}) from None
 
 
 def structure(members, joints) -> Structure:
@@ -131,7 +99,7 @@ def structure(members, joints) -> Structure:
     if isinstance(members, dict):
         members = [members]
     if not isinstance(members, list) or not members:
-        raise TableError("member: must be an array of tables ([[member]])")
+        raise SceneError("member: must be an array of tables ([[member]])")
     built: list[Member] = []
     defaults: dict = {}
     for i, m in enumerate(members):
@@ -140,16 +108,16 @@ def structure(members, joints) -> Structure:
         if i == 0:
             defaults = {k: m[k] for k in ("element", "height", "width") if k in m}
         elif "element" in m and m["element"] != defaults.get("element"):
-            raise TableError(f"{where}.element: a model has one element type ({defaults.get('element')!r})")
+            raise SceneError(f"{where}.element: a model has one element type ({defaults.get('element')!r})")
         b = beam(m, where, defaults=defaults)
         try:
             built.append(Member(m["name"], b))
         except ValueError as exc:
-            raise _under(where, exc, {}) from None
+            raise under(where, exc, {}) from None
     if isinstance(joints, dict):
         joints = [joints]
     if not isinstance(joints, list):
-        raise TableError("joint: must be an array of tables ([[joint]])")
+        raise SceneError("joint: must be an array of tables ([[joint]])")
     made: list[Joint] = []
     for i, j in enumerate(joints):
         where = f"joint[{i}]"
@@ -157,15 +125,15 @@ def structure(members, joints) -> Structure:
         try:
             made.append(Joint(j["kind"], j["a"], j["b"], j.get("at_a", "end"), j.get("at_b", "start")))
         except ValueError as exc:
-            raise _under(where, exc, {}) from None
+            raise under(where, exc, {}) from None
     names = [m.name for m in built]
     for k, n in enumerate(names):
         if names.index(n) != k:
-            raise TableError(f"member[{k}].name: two members are called {n!r}")
+            raise SceneError(f"member[{k}].name: two members are called {n!r}")
     result = Structure(tuple(built))
     for i in range(len(made)):  # joint by joint, so that an error names its joint
         try:
             result = Structure(tuple(built), tuple(made[: i + 1]))
         except ValueError as exc:
-            raise _under(f"joint[{i}]", exc, {}) from None
+            raise under(f"joint[{i}]", exc, {}) from None
     return result
