@@ -11,7 +11,7 @@ from conftest import run_cli
 import ancf_casadi as ac
 from ancf_casadi_studies import static_tables
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_tables.csv"
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "reference" / "paper_tables.csv"
 
 
 def test_shipped_paper_values_match_the_reference_file():

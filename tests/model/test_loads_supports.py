@@ -238,7 +238,7 @@ def test_every_package_is_installed():
     import tomllib
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {".".join(p.parent.relative_to(root).parts) for p in (root / "ancf_casadi").rglob("__init__.py")}
     assert found <= listed, sorted(found - listed)
