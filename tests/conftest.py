@@ -2,7 +2,7 @@ import os
 
 import numpy as np
 import pytest
-from models import ENV_STUDIES, compiled_run_requested, use_compiled_models
+from models import ENV_STUDIES, cable_pendulum, compiled_run_requested, use_compiled_models
 
 import ancf_casadi as ac
 
@@ -28,6 +28,12 @@ def law_for(element: ac.Element) -> ac.Law:
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261214)
+
+
+@pytest.fixture(scope="module")
+def small_pendulum():
+    """``models.cable_pendulum()``, built once per test module."""
+    return cable_pendulum()
 
 
 ALL_ELEMENTS = list(ac.ELEMENTS.values())

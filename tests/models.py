@@ -86,6 +86,24 @@ def pendulum(element: str, n: int = 10) -> ac.Model:
     return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))])
 
 
+def slender_cantilever(element: str, n: int, compiled: bool = False) -> ac.Model:
+    """The slender Table 2 cantilever (1 x 0.01 x 0.01 m, E = 2e11, nu = 0.3, the paper's shear factor) with
+    the full clamp at X = 0 under a 10 N tip force along -Y.  ``compiled``: the compiled kernels from the
+    cache only (``CompileOptions(cached_only=True)``); otherwise interpreted, also in a compiled test run."""
+    mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
+    options = CompileOptions(cached_only=True) if compiled else None
+    beam = ac.Beam(element, 1.0, 0.01, 0.01, n)
+    return ac.Model(beam, mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=1.0, value=(0.0, -10.0))], compiled=options)
+
+
+def cable_pendulum(threads: int = 1) -> ac.Model:
+    """Two cubic cables (1 x 0.01 x 0.01 m, E = 2e8, nu = 0.3, rho = 7800), pinned at X = 0, released
+    horizontal under gravity: smooth large motion, omega_max ~ 3e3 rad/s."""
+    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
+    mat = ac.plane_stress(2e8, 0.3, density=7800.0)
+    return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))], threads=threads)
+
+
 def gravity_cantilever(element: str, n: int = 10) -> ac.Model:
     """The paper's cantilever under gravity (Table 6): 1 x 0.1 x 0.1 m, E = 5e7, nu = 0.3, rho = 5000."""
     beam = ac.Beam(element, 1.0, 0.1, 0.1, n)

@@ -7,22 +7,15 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from models import slender_cantilever as cantilever
 
 import ancf_casadi as ac
 from ancf_casadi.assembly import functions as assembly
 from ancf_casadi.assembly import scatter
-from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.model.geometry import Straight
 from ancf_casadi.model.structure import Joint, Structure
 
 H = W = 0.01
-
-
-def cantilever(element: str, n: int, compiled: bool = False) -> ac.Model:
-    mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
-    options = CompileOptions(cached_only=True) if compiled else None
-    beam = ac.Beam(element, 1.0, H, W, n)
-    return ac.Model(beam, mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=1.0, value=(0.0, -10.0))], compiled=options)
 
 
 def jointed(element: str = "ne") -> ac.Model:

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from models import cable_pendulum
 
 import ancf_casadi as ac
 from ancf_casadi.results.solution import Status
@@ -22,18 +23,6 @@ from ancf_casadi.solvers.dynamics import (
     integrator_from_options,
     simulate,
 )
-
-
-def pendulum(threads: int = 1) -> ac.Model:
-    """Two cubic cables, pinned, under gravity: smooth large motion."""
-    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
-    mat = ac.plane_stress(2e8, 0.3, density=7800.0)
-    return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))], threads=threads)
-
-
-@pytest.fixture(scope="module")
-def small_pendulum():
-    return pendulum()
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +97,7 @@ def test_adaptive_halves_a_step_whose_newton_solve_fails(small_pendulum):
 def test_rk4_beyond_its_limit_is_diverged():
     from ancf_casadi.solvers.dynamics import highest_frequency
 
-    m = pendulum()
+    m = cable_pendulum()
     dt = 4.0 / highest_frequency(m)
     tr = simulate(m, RK4(), t_end=200 * dt, dt=dt)
     assert tr.status is Status.DIVERGED
@@ -138,8 +127,8 @@ def test_rayleigh_damping_dissipates_the_work_of_its_force():
 
 
 def test_threads_do_not_change_the_trajectory():
-    a = simulate(pendulum(threads=1), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
-    b = simulate(pendulum(threads=2), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
+    a = simulate(cable_pendulum(threads=1), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
+    b = simulate(cable_pendulum(threads=2), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
     assert a.ok and b.ok
     np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-13 * np.abs(a.x).max())
 

@@ -6,23 +6,18 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from models import slender_cantilever
 
 import ancf_casadi as ac
 from ancf_casadi.assembly import functions as assembly
 from ancf_casadi.assembly import scatter
 from ancf_casadi.diagnostics import MAX_FLOOR, SizeWarning, check_precision, roundoff_estimate
-from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.solvers.statics import PreparedNewton
-
-# the slender cantilever of the speed benchmarks: L = 1, h = w = 0.01, E = 2e11, tip force 10 N (P L^2/EI = 0.06)
-P = 10.0
 
 
 def cantilever(n: int, compiled: bool = False) -> ac.Model:
-    mat = ac.plane_stress(E=2e11, nu=0.3, shear_factor=ac.paper_shear_factor(0.3))
-    options = CompileOptions(cached_only=True) if compiled else None
-    beam = ac.Beam("cable", 1.0, 0.01, 0.01, n)
-    return ac.Model(beam, mat, [ac.Clamp(at=0.0)], [ac.PointForce(at=1.0, value=(0.0, -P))], compiled=options)
+    """The slender cantilever of the speed benchmarks in cables (P L^2/EI = 0.06)."""
+    return slender_cantilever("cable", n, compiled)
 
 
 def tip_uy(sol) -> float:
