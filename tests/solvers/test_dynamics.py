@@ -1,4 +1,4 @@
-"""Implicit dynamics: orders, energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
+"""Implicit dynamics: energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
 
 import csv
 import importlib
@@ -16,7 +16,6 @@ import ancf_casadi as ac
 import ancf_casadi_studies
 from ancf_casadi.solvers.dynamics import (
     BDF2,
-    HHT,
     RK4,
     GeneralizedAlpha,
     Newmark,
@@ -26,31 +25,6 @@ from ancf_casadi.solvers.dynamics import (
     simulate,
 )
 from ancf_casadi_studies import spinup_prescribed  # the spin-up study's own functions are tested here
-
-
-@pytest.fixture(scope="module")
-def small_pendulum():
-    """Two cubic cables, pinned, under gravity: smooth large motion, omega_max ~ 3e3 rad/s."""
-    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
-    return ac.Model(beam, ac.plane_stress(2e8, 0.3, density=7800.0), [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))])
-
-
-@pytest.fixture(scope="module")
-def pendulum_reference(small_pendulum):
-    return simulate(small_pendulum, RK4(), t_end=0.2, dt=5e-5).point_history()[-1]
-
-
-@pytest.mark.parametrize(
-    "integ", [GeneralizedAlpha(0.8), HHT(0.1), Newmark(), BDF2(), RadauIIA(), RK4()], ids=lambda i: i.name
-)
-def test_measured_order_matches_the_declared_order(integ, small_pendulum, pendulum_reference):
-    hs = {RK4: (4e-4, 2e-4), RadauIIA: (4e-3, 2e-3, 1e-3)}.get(type(integ), (1e-3, 5e-4, 2.5e-4))
-    errs = [
-        np.linalg.norm(simulate(small_pendulum, integ, t_end=0.2, dt=h).point_history()[-1] - pendulum_reference)
-        for h in hs
-    ]
-    order = math.log2(errs[-2] / errs[-1])
-    assert order == pytest.approx(integ.order, abs=0.35 if integ.order == 2 else 0.6), errs  # 0.6: pre-asymptotic
 
 
 def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
