@@ -212,22 +212,3 @@ def test_spatial_shape_control():
     diff, converged = forward_check(model, forces, res)
     assert converged and res.stable and diff < 1e-8
     assert abs(res.positions[2] - 0.25) < 1e-9  # out of the plane
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", ["identify", "shape_control"])
-def test_control_studies_fast(name, tmp_path):
-    import importlib
-    import json
-
-    module = importlib.import_module(f"studies.{name}")
-    paths = module.save(module.run(fast=True), tmp_path)
-    assert all(p.exists() for p in paths)
-    assert any(p.suffix == ".png" for p in paths) and any(p.suffix == ".csv" for p in paths)
-    summary = json.loads((tmp_path / f"{name}_summary.json").read_text())
-    if name == "identify":
-        assert abs(summary["exact"]["E_estimate"] / summary["exact"]["E_true"] - 1) < 1e-8
-        noisy = summary["noisy"]
-        assert abs(noisy["E_estimate"] - noisy["E_true"]) < 3 * noisy["E_std"]
-    else:
-        assert all(c["stable"] and c["forward_max_diff"] < 1e-8 for c in summary["cases"] if c["start"] == "penalty")

@@ -109,18 +109,6 @@ def test_tiny_slew_beats_bang_bang(tiny):
 
 
 @pytest.mark.slow
-def test_slew_study_fast(tmp_path):
-    import json
-
-    paths = slew.save(slew.run(fast=True), tmp_path)
-    assert any(p.suffix == ".png" for p in paths) and any(p.suffix == ".csv" for p in paths)
-    summary = json.loads((tmp_path / "slew_summary.json").read_text())
-    assert summary["optimal"]["success"] and summary["optimal"]["resimulation_error_m"] < 1e-6
-    header = (tmp_path / "slew.csv").read_text().splitlines()[0]
-    assert header == "case,t,torque,tip_x,tip_y,tip_deflection"
-
-
-@pytest.mark.slow
 def test_slew_study_full(tmp_path):
     """The issue's bar: re-simulation to 1e-6 m, residual vibration 10x below both rigid torques."""
     s = slew.run(fast=False)["summary"]

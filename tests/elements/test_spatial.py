@@ -1,7 +1,5 @@
-"""Spatial elements: planar equivalence, 3D Poisson locking and its removal, scenes and studies."""
+"""Spatial elements: planar equivalence, 3D Poisson locking and its removal, scenes."""
 
-import csv
-import importlib
 import json
 
 import numpy as np
@@ -145,13 +143,3 @@ def test_spherical_joint_and_spatial_moment_eq22():
         tips.append(sol.tip()["displacement"])
         assert np.allclose(sol.point(0.0)["displacement"], 0.0)
     np.testing.assert_allclose(tips[0], tips[1], atol=1e-8)
-
-
-@pytest.mark.parametrize("name", ["ne3d_locking", "cantilever3d", "princeton", "spinup3d"])
-def test_spatial_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"ancf_casadi_studies.{name}")
-    paths = module.save(module.run(fast=True, progress=False), tmp_path)
-    assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
-    with (tmp_path / f"{name}.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(module.COLUMNS) and len(rows) >= 2

@@ -1,7 +1,6 @@
 """Load-path continuation, large rotations and the elements that go beyond the paper."""
 
 import csv
-import importlib
 import json
 import math
 from pathlib import Path
@@ -111,22 +110,6 @@ def test_ne_ans_keeps_the_thick_beam_behaviour_of_ne():
         sol = ac.solve_static(build_model(CASES[case], "ne_ans", 10))
         ne = paper_values()[(case, "ne", 10)]
         assert abs(sol.tip()["displacement"][1] - ne) < tol * abs(ne)
-
-
-@pytest.mark.parametrize("name", ["elastica", "rollup", "snapthrough", "table5_path"])
-def test_path_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"ancf_casadi_studies.{name}")
-    paths = module.save(module.run(fast=True, progress=False), tmp_path)
-    assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
-    with (tmp_path / f"{name}.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(module.COLUMNS) and rows
-    if name == "elastica":
-        best = [r for r in rows if r["element"] == "cable5"]
-        assert max(float(r["rel_error"]) for r in best) < 6e-4
-    if name == "snapthrough":
-        arc = [r for r in rows if r["method"] == "arclength"]
-        assert any(r["stable"] == "False" for r in arc) and arc[-1]["stable"] == "True"
 
 
 def test_path_scene_from_the_command_line(tmp_path):

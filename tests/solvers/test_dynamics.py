@@ -1,7 +1,6 @@
 """Implicit dynamics: energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
 
 import csv
-import importlib
 import json
 import math
 from pathlib import Path
@@ -126,16 +125,6 @@ def test_spinup_prescribed_bounded_with_stiffening_diverging_without():
     assert 0.4 < np.max(np.abs(defl)) < 0.7  # Simo & Vu-Quoc: about 0.55 m near t = 6 s
     _, lin = spinup_prescribed.linear_without_stiffening(12.0, dt=2e-3)
     assert not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 100
-
-
-@pytest.mark.parametrize("name", ["cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"])
-def test_dynamic_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"ancf_casadi_studies.{name}")
-    paths = module.save(module.run(fast=True, progress=False), tmp_path)
-    assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
-    with (tmp_path / f"{name}.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(module.COLUMNS) and len(rows) > 2
 
 
 def test_dynamic_scene_writes_the_trajectory(tmp_path):

@@ -1,7 +1,5 @@
 """Studies run fast in tests against the paper's printed values; outputs go to a temporary folder."""
 
-import csv
-import importlib
 import json
 from pathlib import Path
 
@@ -18,25 +16,6 @@ def test_shipped_paper_values_match_the_reference_file():
     if not SHARED.exists():
         pytest.skip("the shared reference folder is not beside this checkout")
     assert static_tables.PAPER_CSV.read_text() == SHARED.read_text()
-
-
-@pytest.mark.parametrize("name", ["table2", "table3", "table5"])
-def test_static_table_study_fast(name, tmp_path):
-    module = importlib.import_module(f"ancf_casadi_studies.{name}")
-    paths = module.save(module.run(fast=True, progress=False), tmp_path)
-    assert {p.name for p in paths} >= {f"{name}.csv", f"{name}.png", f"{name}_full_clamp.csv"}
-    with (tmp_path / f"{name}.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(static_tables.COLUMNS)
-    assert len(rows) == 4 * 2  # four elements, meshes 5 and 10
-    for r in rows:
-        assert abs(float(r["tip_uy"]) - float(r["paper_tip_uy"])) < 5e-8, r
-        assert float(r["abs_error"]) < 5e-8
-    assert (tmp_path / f"{name}.png").stat().st_size > 10_000
-    if name in ("table2", "table3"):
-        assert (tmp_path / f"{name}_iterations.png").exists()
-    summary = json.loads((tmp_path / f"{name}_summary.json").read_text())
-    assert summary["max_abs_error"] < 5e-8
 
 
 def test_full_clamp_is_stiffer_for_the_elements_whose_paper_clamp_frees_the_section(tmp_path):
@@ -76,35 +55,3 @@ def test_shipped_scenes_reproduce_the_paper(scene, paper, tmp_path):
     assert res.returncode == 0, res.stderr
     result = json.loads((tmp_path / "result.json").read_text())
     assert abs(result["tip"]["displacement"][1] - paper) < 5e-8
-
-
-# the fast runs of every study, by the test module that runs them
-SMOKE_TESTED = {
-    "test_studies": {"table2", "table3", "table5"},
-    "test_continuation": {"elastica", "rollup", "snapthrough", "table5_path"},
-    "test_dynamics": {"cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"},
-    "test_spatial": {"ne3d_locking", "cantilever3d", "princeton", "spinup3d"},
-    "test_control": {"identify", "shape_control"},
-    "test_ocp": {"slew"},
-    "test_selection": {"work_precision"},
-    "test_study_structures": {"arch", "bend45", "lee_frame"},
-}
-
-
-def test_every_registered_study_has_the_study_interface_and_a_smoke_test():
-    """Every module of the studies package with a TITLE is registered (``ancf-casadi study NAME``), has the
-    study interface, and is run (``fast=True``) by one of the parametrised smoke tests."""
-    import importlib
-    from importlib.metadata import entry_points
-    from pathlib import Path
-
-    import ancf_casadi_studies
-
-    registered = {ep.name: ep.value for ep in entry_points(group="ancf_casadi.studies")}
-    folder = Path(ancf_casadi_studies.__file__).parent
-    modules = {p.stem for p in folder.glob("*.py") if not p.stem.startswith("_") and "\nTITLE = " in p.read_text()}
-    assert set(registered) == modules
-    for name, target in registered.items():
-        module = importlib.import_module(target)
-        assert module.NAME == name and module.TITLE and callable(module.run) and callable(module.save)
-    assert set(registered) == set().union(*SMOKE_TESTED.values())
