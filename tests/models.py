@@ -104,6 +104,21 @@ def cable_pendulum(threads: int = 1) -> ac.Model:
     return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))], threads=threads)
 
 
+def cable_cantilever(load) -> ac.Model:
+    """Four cubic cables, 1 x 0.02 x 0.02 m (E = 2e9, nu = 0.3, rho = 7800), the full clamp at X = 0, under
+    ``load``: the load histories inside the integrators' steps."""
+    beam = ac.Beam("cable", 1.0, 0.02, 0.02, 4)
+    mat = ac.plane_stress(2e9, 0.3, density=7800.0)
+    return ac.Model(beam, mat, [ac.Clamp(0.0)], [load])
+
+
+def thick_ne_beam(n: int) -> ac.Model:
+    """NE, 1 x 0.05 x 0.05 m (E = 2e9, nu = 0.3, rho = 7800), the full clamp at X = 0, unloaded: the small
+    vibrations of the dynamics tests."""
+    beam = ac.Beam("ne", 1.0, 0.05, 0.05, n)
+    return ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+
+
 def gravity_cantilever(element: str, n: int = 10) -> ac.Model:
     """The paper's cantilever under gravity (Table 6): 1 x 0.1 x 0.1 m, E = 5e7, nu = 0.3, rho = 5000."""
     beam = ac.Beam(element, 1.0, 0.1, 0.1, n)

@@ -7,6 +7,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 import pytest
+from models import cable_cantilever
 
 import ancf_casadi as ac
 from ancf_casadi.app.scene import SceneError, scene_from_dict
@@ -297,11 +298,6 @@ def test_scene_follower_on_the_spatial_cable_names_the_load():
 # ---- dynamics ----------------------------------------------------------------------------------------------
 
 
-def _dynamic_cantilever(load) -> ac.Model:
-    beam = ac.Beam("cable", 1.0, 0.02, 0.02, 4)
-    return ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)], [load])
-
-
 def test_damped_ramp_settles_on_the_static_follower_solution():
     """A follower tip force ramped over 0.5 s with near-critical mass damping (omega_1 = 10.3 rad/s, modes
     decaying as exp(-10 t)): after 2.5 s the tip is at the static follower equilibrium (Newton, same mesh) to
@@ -309,11 +305,11 @@ def test_damped_ramp_settles_on_the_static_follower_solution():
     from ancf_casadi.solvers.dynamics import GeneralizedAlpha, Rayleigh, simulate
 
     P = 20.0
-    dyn = _dynamic_cantilever(ac.FollowerForce(1.0, history=[[0.0, [0.0, 0.0]], [0.5, [0.0, -P]]]))
+    dyn = cable_cantilever(ac.FollowerForce(1.0, history=[[0.0, [0.0, 0.0]], [0.5, [0.0, -P]]]))
     tr = simulate(dyn, GeneralizedAlpha(0.8), t_end=2.5, dt=5e-3, damping=Rayleigh(mass=20.0), progress=False)
     assert tr.ok
-    follower = ac.solve_static(_dynamic_cantilever(ac.FollowerForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
-    dead = ac.solve_static(_dynamic_cantilever(ac.PointForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
+    follower = ac.solve_static(cable_cantilever(ac.FollowerForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
+    dead = ac.solve_static(cable_cantilever(ac.PointForce(1.0, (0.0, -P))), ac.Newton(), steps=5)
     tip = tr.point_history()[-1]
     scale = abs(follower.tip()["displacement"][1])
     np.testing.assert_allclose(tip, follower.tip()["position"], rtol=0, atol=1e-6 * scale)

@@ -9,9 +9,8 @@ import casadi as ca
 import numpy as np
 import pytest
 from conftest import run_cli
-from models import gravity_cantilever, pendulum
+from models import gravity_cantilever, pendulum, thick_ne_beam
 
-import ancf_casadi as ac
 import ancf_casadi_studies
 from ancf_casadi.solvers.dynamics import (
     BDF2,
@@ -27,8 +26,7 @@ from ancf_casadi_studies import spinup_prescribed  # the spin-up study's own fun
 
 
 def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 4)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(4)
     v0 = np.zeros(m.n_free)
     v0[m.free_index[m.dofs.index(m.beam.n_nodes - 1, "r", 1)]] = 0.05
     tr = simulate(m, Newmark(), t_end=0.05, dt=1e-4, v0=v0)
@@ -39,8 +37,7 @@ def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
 def test_dissipation_of_the_highest_mode_follows_rho_inf():
     """Start in the stiffest mode with h omega_max >> 1: generalized-alpha leaves it alone for rho_inf = 1
     and damps its amplitude by about rho_inf per step below."""
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(2)
     K = np.array(ca.densify(m.functions.tangent(np.zeros(m.n_free), 0.0, m.mat, 0.0, m.p_default)))
     M = np.array(ca.densify(m.mass[m.free.tolist(), m.free.tolist()]))
     Li = np.linalg.inv(np.linalg.cholesky(M))

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from models import cable_pendulum
+from models import cable_pendulum, thick_ne_beam
 
 import ancf_casadi as ac
 from ancf_casadi.results.solution import Status
@@ -107,8 +107,7 @@ def test_rayleigh_damping_dissipates_the_work_of_its_force():
     """Small vibration of a clamped beam, trapezoidal rule: E_n - E_0 = -sum h v_m^T C v_m with v_m the
     mean velocity of each step (exact for the trapezoidal rule on a linear system; the vibration is small,
     so up to its nonlinearity), and the lowest mode decays about as exp(-mass t) in energy."""
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(2)
     v0 = np.zeros(m.n_free)
     v0[m.free_index[m.dofs.index(m.beam.n_nodes - 1, "r", 1)]] = 1e-3
     damping = Rayleigh(mass=2.0, stiffness=1e-5)

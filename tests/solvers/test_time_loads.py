@@ -5,21 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from models import cable_cantilever
 
 import ancf_casadi as ac
 from ancf_casadi.solvers.dynamics import BDF2, GeneralizedAlpha, Rayleigh, simulate
 
 
-def _cantilever(load) -> ac.Model:
-    beam = ac.Beam("cable", 1.0, 0.02, 0.02, 4)
-    mat = ac.plane_stress(2e9, 0.3, density=7800.0)
-    return ac.Model(beam, mat, [ac.Clamp(0.0)], [load])
-
-
 @pytest.mark.parametrize("integrator", [GeneralizedAlpha(0.8), BDF2()], ids=["generalized_alpha", "bdf2"])
 def test_history_starts_when_it_says(integrator):
     """Zero force until t = 0.02: the beam stays at rest until then, and moves after."""
-    model = _cantilever(ac.PointForce(1.0, history=[[0.0, [0.0, 0.0]], [0.02, [0.0, 0.0]], [0.03, [0.0, -5.0]]]))
+    model = cable_cantilever(ac.PointForce(1.0, history=[[0.0, [0.0, 0.0]], [0.02, [0.0, 0.0]], [0.03, [0.0, -5.0]]]))
     tr = simulate(model, integrator, t_end=0.04, dt=1e-3, progress=False)
     assert tr.ok
     before = tr.t <= 0.02 + 1e-12
@@ -31,10 +26,10 @@ def test_slow_damped_ramp_settles_on_the_static_solution():
     """A tip force ramped over 0.5 s, held, with strong mass-proportional damping: after 2.5 s the tip is at
     the static deflection under the held force (reference: Newton, same mesh, to 1e-10)."""
     force = (0.0, -20.0)
-    dyn = _cantilever(ac.PointForce(1.0, history=[[0.0, [0.0, 0.0]], [0.5, list(force)]]))
+    dyn = cable_cantilever(ac.PointForce(1.0, history=[[0.0, [0.0, 0.0]], [0.5, list(force)]]))
     tr = simulate(dyn, GeneralizedAlpha(0.8), t_end=2.5, dt=5e-3, damping=Rayleigh(mass=20.0), progress=False)
     assert tr.ok
-    static = ac.solve_static(_cantilever(ac.PointForce(1.0, force)), ac.Newton())
+    static = ac.solve_static(cable_cantilever(ac.PointForce(1.0, force)), ac.Newton())
     tip_dyn = tr.point_history()[-1]
     tip_static = np.asarray(static.tip()["position"])
     # near-critical damping of the first mode (omega_1 = 10.3 rad/s): each mode decays as exp(-10 t)
