@@ -5,7 +5,7 @@ and the ratio of their CPU times (process time, median of repeats for cheap runs
 
     python -m ancf_casadi_studies.selection_table [--rows table2:continuum:1e-3,...] [--out FILE.csv]
 
-The tests (``tests/test_selection.py``) run one row each; this prints them all.  Static CPU times are those
+The tests (``tests/selection/test_selection.py``) run one row each; this prints them all.  Static CPU times are those
 of the work-precision study's runs (``work_precision.static_tip``: the scene's load steps); the sweeps extend
 the study's meshes to where the tolerances are met.  A sweep entry meets the tolerance when its distance from
 the reference plus the reference's own error is below it.
