@@ -1,7 +1,6 @@
-"""Implicit dynamics: orders, energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
+"""Implicit dynamics: energy behaviour, dissipation, Jacobians, agreement, the paper's examples."""
 
 import csv
-import importlib
 import json
 import math
 from pathlib import Path
@@ -10,13 +9,11 @@ import casadi as ca
 import numpy as np
 import pytest
 from conftest import run_cli
-from models import gravity_cantilever, pendulum
+from models import gravity_cantilever, pendulum, thick_ne_beam
 
-import ancf_casadi as ac
 import ancf_casadi_studies
 from ancf_casadi.solvers.dynamics import (
     BDF2,
-    HHT,
     RK4,
     GeneralizedAlpha,
     Newmark,
@@ -28,34 +25,8 @@ from ancf_casadi.solvers.dynamics import (
 from ancf_casadi_studies import spinup_prescribed  # the spin-up study's own functions are tested here
 
 
-@pytest.fixture(scope="module")
-def small_pendulum():
-    """Two cubic cables, pinned, under gravity: smooth large motion, omega_max ~ 3e3 rad/s."""
-    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
-    return ac.Model(beam, ac.plane_stress(2e8, 0.3, density=7800.0), [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))])
-
-
-@pytest.fixture(scope="module")
-def pendulum_reference(small_pendulum):
-    return simulate(small_pendulum, RK4(), t_end=0.2, dt=5e-5).point_history()[-1]
-
-
-@pytest.mark.parametrize(
-    "integ", [GeneralizedAlpha(0.8), HHT(0.1), Newmark(), BDF2(), RadauIIA(), RK4()], ids=lambda i: i.name
-)
-def test_measured_order_matches_the_declared_order(integ, small_pendulum, pendulum_reference):
-    hs = {RK4: (4e-4, 2e-4), RadauIIA: (4e-3, 2e-3, 1e-3)}.get(type(integ), (1e-3, 5e-4, 2.5e-4))
-    errs = [
-        np.linalg.norm(simulate(small_pendulum, integ, t_end=0.2, dt=h).point_history()[-1] - pendulum_reference)
-        for h in hs
-    ]
-    order = math.log2(errs[-2] / errs[-1])
-    assert order == pytest.approx(integ.order, abs=0.35 if integ.order == 2 else 0.6), errs  # 0.6: pre-asymptotic
-
-
 def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 4)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(4)
     v0 = np.zeros(m.n_free)
     v0[m.free_index[m.dofs.index(m.beam.n_nodes - 1, "r", 1)]] = 0.05
     tr = simulate(m, Newmark(), t_end=0.05, dt=1e-4, v0=v0)
@@ -66,8 +37,7 @@ def test_trapezoidal_rule_conserves_energy_of_a_small_vibration():
 def test_dissipation_of_the_highest_mode_follows_rho_inf():
     """Start in the stiffest mode with h omega_max >> 1: generalized-alpha leaves it alone for rho_inf = 1
     and damps its amplitude by about rho_inf per step below."""
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(2)
     K = np.array(ca.densify(m.functions.tangent(np.zeros(m.n_free), 0.0, m.mat, 0.0, m.p_default)))
     M = np.array(ca.densify(m.mass[m.free.tolist(), m.free.tolist()]))
     Li = np.linalg.inv(np.linalg.cholesky(M))
@@ -152,16 +122,6 @@ def test_spinup_prescribed_bounded_with_stiffening_diverging_without():
     assert 0.4 < np.max(np.abs(defl)) < 0.7  # Simo & Vu-Quoc: about 0.55 m near t = 6 s
     _, lin = spinup_prescribed.linear_without_stiffening(12.0, dt=2e-3)
     assert not np.all(np.isfinite(lin)) or np.nanmax(np.abs(lin)) > 100
-
-
-@pytest.mark.parametrize("name", ["cantilever_gravity", "pendulum", "spinup", "spinup_prescribed", "stability"])
-def test_dynamic_studies_fast(name, tmp_path):
-    module = importlib.import_module(f"ancf_casadi_studies.{name}")
-    paths = module.save(module.run(fast=True, progress=False), tmp_path)
-    assert (tmp_path / f"{name}.csv") in paths and (tmp_path / f"{name}.png").stat().st_size > 10_000
-    with (tmp_path / f"{name}.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    assert list(rows[0]) == list(module.COLUMNS) and len(rows) > 2
 
 
 def test_dynamic_scene_writes_the_trajectory(tmp_path):

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from models import cable_pendulum, thick_ne_beam
 
 import ancf_casadi as ac
 from ancf_casadi.solvers.dynamics import (
@@ -22,18 +23,6 @@ from ancf_casadi.solvers.dynamics import (
     simulate,
 )
 from ancf_casadi.status import Status
-
-
-def pendulum(threads: int = 1) -> ac.Model:
-    """Two cubic cables, pinned, under gravity: smooth large motion."""
-    beam = ac.Beam("cable", 1.0, 0.01, 0.01, 2)
-    mat = ac.plane_stress(2e8, 0.3, density=7800.0)
-    return ac.Model(beam, mat, [ac.Pin(0.0)], [ac.Gravity((0.0, -9.81))], threads=threads)
-
-
-@pytest.fixture(scope="module")
-def small_pendulum():
-    return pendulum()
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +97,7 @@ def test_adaptive_halves_a_step_whose_newton_solve_fails(small_pendulum):
 def test_rk4_beyond_its_limit_is_diverged():
     from ancf_casadi.solvers.dynamics import highest_frequency
 
-    m = pendulum()
+    m = cable_pendulum()
     dt = 4.0 / highest_frequency(m)
     tr = simulate(m, RK4(), t_end=200 * dt, dt=dt)
     assert tr.status is Status.DIVERGED
@@ -118,8 +107,7 @@ def test_rayleigh_damping_dissipates_the_work_of_its_force():
     """Small vibration of a clamped beam, trapezoidal rule: E_n - E_0 = -sum h v_m^T C v_m with v_m the
     mean velocity of each step (exact for the trapezoidal rule on a linear system; the vibration is small,
     so up to its nonlinearity), and the lowest mode decays about as exp(-mass t) in energy."""
-    beam = ac.Beam("ne", 1.0, 0.05, 0.05, 2)
-    m = ac.Model(beam, ac.plane_stress(2e9, 0.3, density=7800.0), [ac.Clamp(0.0)])
+    m = thick_ne_beam(2)
     v0 = np.zeros(m.n_free)
     v0[m.free_index[m.dofs.index(m.beam.n_nodes - 1, "r", 1)]] = 1e-3
     damping = Rayleigh(mass=2.0, stiffness=1e-5)
@@ -138,8 +126,8 @@ def test_rayleigh_damping_dissipates_the_work_of_its_force():
 
 
 def test_threads_do_not_change_the_trajectory():
-    a = simulate(pendulum(threads=1), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
-    b = simulate(pendulum(threads=2), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
+    a = simulate(cable_pendulum(threads=1), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
+    b = simulate(cable_pendulum(threads=2), GeneralizedAlpha(0.8), t_end=0.02, dt=1e-3)
     assert a.ok and b.ok
     np.testing.assert_allclose(b.x, a.x, rtol=0, atol=1e-13 * np.abs(a.x).max())
 
