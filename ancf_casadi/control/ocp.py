@@ -30,10 +30,11 @@ import casadi as ca
 import numpy as np
 
 from ancf_casadi.control.controls import MATERIAL_ENTRIES, Control, OcpOptions, Parameter
+from ancf_casadi.control.nlp import TranscribedNLP, TranscriptionInputs
 from ancf_casadi.control.outputs import StateOutputs
 from ancf_casadi.control.paths import NodeFunctions
 from ancf_casadi.control.solution import ControlHistory, OcpResult
-from ancf_casadi.control.steps import RadauBlocks, step_blocks
+from ancf_casadi.control.steps import step_blocks
 from ancf_casadi.control.transcriptions import TRANSCRIPTIONS
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, RadauIIA, System
 
@@ -53,9 +54,6 @@ class OptimalControl(NodeFunctions):
     the nodes) with :meth:`minimize` and :meth:`subject_to` (casadi Opti expressions); then
     :meth:`warm_start` and :meth:`solve`.
     """
-
-    _Zs: ca.MX | None  # the scaled state variables (multiple shooting, direct)
-    _rsc: ca.MX  # the residual rows' scales (direct)
 
     def __init__(
         self,
@@ -92,13 +90,14 @@ class OptimalControl(NodeFunctions):
         elif not horizon > 0:  # type: ignore[operator]
             raise ValueError(f"horizon: must be positive, got {horizon!r}")
         if transcription not in TRANSCRIPTIONS:
-            raise ValueError(f"transcription: 'single', 'shooting' or 'direct', got {transcription!r}")
+            raise ValueError(f"transcription: {' or '.join(map(repr, TRANSCRIPTIONS))}, got {transcription!r}")
         self.transcription = transcription
         self.integrator = integrator or GeneralizedAlpha()
         self.system = System(model, self.integrator)
         self.blocks = step_blocks(self.system, self.options.newton_tol)
-        if transcription == "direct" and isinstance(self.blocks, RadauBlocks):
-            raise ValueError("transcription: 'direct' is the alpha family's; Radau IIA takes 'single' or 'shooting'")
+        if not TRANSCRIPTIONS[transcription].accepts(self.blocks):
+            takes = " or ".join(repr(k) for k, cls in TRANSCRIPTIONS.items() if cls.accepts(self.blocks))
+            raise ValueError(f"transcription: {transcription!r} is not for {self.blocks.KIND}, which takes {takes}")
         self.N, self.m = intervals, steps
         self.outputs = StateOutputs(model)
         n = model.n_free
@@ -201,9 +200,39 @@ class OptimalControl(NodeFunctions):
         nu = len(self.linear_rows)
         self.F = self.blocks.interval(self.m, self.pvec, nu)
         self._F1 = self.F if self.m == 1 else self.blocks.interval(1, self.pvec, nu)
-        self._Zsteps: ca.MX | None = None
-        TRANSCRIPTIONS[self.transcription](self)
+        inputs = TranscriptionInputs(
+            blocks=self.blocks,
+            interval=self.F,
+            intervals=N,
+            steps=self.m,
+            horizon=self.T,
+            controls=self.Uall,
+            linear=tuple(self.linear_rows),
+            pvec=self.pvec,
+            x0=self._x0,
+            v0=self._v0,
+            mat=self.mat,
+            state_scale=self._zsc,
+        )
+        self._add_nlp(TRANSCRIPTIONS[self.transcription]().transcribe(inputs))
         self._effort = self._effort_expr(self.T / N)
+
+    def _add_nlp(self, nlp: TranscribedNLP) -> None:
+        """The transcription's variables, parameters and constraints into the problem's Opti; its states."""
+        opti = self.opti
+        self._state_vars = [opti.variable(*v.symbol.shape) for v in nlp.variables]
+        self._row_scales = [opti.parameter(*s.symbol.shape) for s in nlp.scales]
+        for par, s in zip(self._row_scales, nlp.scales, strict=True):
+            opti.set_value(par, s.default)
+        exprs = [nlp.states] + ([] if nlp.step_states is None else [nlp.step_states])
+        exprs += [c.expr for c in nlp.constraints]
+        if nlp.symbols:
+            exprs = ca.graph_substitute(exprs, nlp.symbols, self._state_vars + self._row_scales)
+        self.Z = exprs[0]
+        self._Zsteps = None if nlp.step_states is None else exprs[1]
+        for c, g in zip(nlp.constraints, exprs[len(exprs) - len(nlp.constraints) :], strict=True):
+            opti.subject_to(g == c.lower if c.lower == c.upper else opti.bounded(c.lower, g, c.upper))
+        self._nlp = nlp
 
     def _effort_expr(self, h_int):
         total = 0
@@ -287,12 +316,10 @@ class OptimalControl(NodeFunctions):
             sc.append(d * ref)
         self.z_scale = np.concatenate(sc)
         self.opti.set_value(self._zsc, self.z_scale)
-        Zn = Zw if self.transcription == "direct" else Zw[:, :: self.m]
-        if self._Zs is not None:
-            self.opti.set_initial(self._Zs, Zn[:, 1:] / self.z_scale[:, None])
-        if self.transcription == "direct":
-            M = np.array(ca.densify(self.system.M_ff)).diagonal()
-            self.opti.set_value(self._rsc, M * self.z_scale[2 * n :])
+        for var, block in zip(self._state_vars, self._nlp.variables, strict=True):
+            self.opti.set_initial(var, block.guess(Zw, self.z_scale))
+        for par, scales in zip(self._row_scales, self._nlp.scales, strict=True):
+            self.opti.set_value(par, scales.value(self.z_scale))
         cs = np.array([c.scale for c in self.controls])[:, None]
         self.opti.set_initial(self._Us, np.asarray(u_nodes, dtype=float).reshape(len(self.controls), -1) / cs)
         if self._Ts is not None:

@@ -12,11 +12,15 @@ Every transcription of :class:`~ancf_casadi.control.ocp.OptimalControl` uses the
 
 Both start from the initial acceleration M a = -(R + C v) and carry the state z = (x, v, a) over an
 interval (Radau's a is the last stage's acceleration: only the next step's Newton guess, as in simulate).
+
+An integrator names its blocks by its class's ``ocp_blocks`` (``"alpha"``, ``"radau"``, or None: it has
+none), the key in :data:`BLOCKS`; a block class declares which transcriptions it supports.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING, ClassVar
 
 import casadi as ca
 
@@ -27,16 +31,17 @@ if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics import System
 
 
-class _Blocks:
-    """What both schemes share: the system, the supports at rest, the initial acceleration and the
-    rootfinder options (the unknown scaled as in ``simulate``, so that its step tolerance is simulate's)."""
+class Blocks(ABC):
+    """What every scheme's blocks share: the system, the supports at rest, the initial acceleration and the
+    rootfinder options (the unknown scaled as in ``simulate``, so that its step tolerance is simulate's).
 
-    STEPPER: type  # the stepper class a scheme's blocks are written for
-    KIND = ""  # its name in the error message
+    A scheme's class declares its name in messages (``KIND``) and whether its step residual and update can
+    be constraints of the direct transcription (``supports_direct``)."""
+
+    KIND: ClassVar[str] = ""
+    supports_direct: ClassVar[bool] = False
 
     def __init__(self, system: System, newton_tol: float = 1e-10):
-        if not isinstance(system.stepper, self.STEPPER):
-            raise ValueError(f"integrator: expected {self.KIND}, got {system.integrator!r}")
         self.stepper = system.stepper
         if system.model.moving_supports:
             raise ValueError("constraints: the optimal control needs supports that do not move")
@@ -44,6 +49,11 @@ class _Blocks:
         self.n, self.np = system.n, system.n_params
         self.up = ca.DM(system.support(0.0)[0])
         self._zf = ca.DM.zeros(system.n_fixed)
+
+    @abstractmethod
+    def interval(self, steps: int, pvec, nc: int) -> ca.Function:
+        """``(z0, uf, ua, ub, h, t0, mat) -> z1``: ``steps`` steps of size h from the state z0 = (x, v, a)
+        at t0 (each scheme's)."""
 
     def _rootfinder(self, name: str, G: ca.Function) -> ca.Function:
         # full Newton steps as in simulate: casadi's default line search on |G| stalls where they converge
@@ -66,10 +76,11 @@ class _Blocks:
         return S("z0", 3 * n), S("uf", nc), S("ua", nc), S("ub", nc), S("h"), S("t0"), S("mat", 3)
 
 
-class StepBlocks(_Blocks):
+class StepBlocks(Blocks):
     """Step Functions of ``system`` (alpha family, supports at rest) with the parameter vector ``p``."""
 
-    STEPPER, KIND = AlphaStepper, "the alpha family"
+    KIND = "the alpha family"
+    supports_direct = True
     stepper: AlphaStepper
 
     def __init__(self, system: System, newton_tol: float = 1e-10):
@@ -113,11 +124,11 @@ class StepBlocks(_Blocks):
         return ca.Function("interval", [z0, uf, ua, ub, h, t0, mat], [ca.vertcat(x, v, a)])
 
 
-class RadauBlocks(_Blocks):
+class RadauBlocks(Blocks):
     """Step Functions of ``system`` (Radau IIA, supports at rest): the unknowns are the three stage
     accelerations, scaled by the coordinates' scales over h^2 (simulate's Newton scale)."""
 
-    STEPPER, KIND = RadauStepper, "Radau IIA"
+    KIND = "Radau IIA"
     stepper: RadauStepper
 
     def __init__(self, system: System, newton_tol: float = 1e-10):
@@ -160,10 +171,27 @@ class RadauBlocks(_Blocks):
         return ca.Function("interval", [z0, uf, ua, ub, h, t0, mat], [ca.vertcat(x, v, a)])
 
 
-def step_blocks(system: System, newton_tol: float = 1e-10) -> StepBlocks | RadauBlocks:
+BLOCKS: dict[str, type[Blocks]] = {"alpha": StepBlocks, "radau": RadauBlocks}
+"""The blocks of the schemes, by the name an integrator class declares as ``ocp_blocks``."""
+
+BUILT_IN = {"generalized_alpha": "alpha", "hht": "alpha", "newmark": "alpha", "radau_iia": "radau"}
+"""The blocks of the library's integrators by their ``name``, for a class that declares no ``ocp_blocks``."""
+
+
+def blocks_name(integrator) -> str | None:
+    """The key in :data:`BLOCKS` of ``integrator``: its class's ``ocp_blocks`` (None: it has none), or
+    for a class without the attribute the built-in entry of its ``name``."""
+    cls = type(integrator)
+    if hasattr(cls, "ocp_blocks"):
+        return getattr(cls, "ocp_blocks", None)
+    return BUILT_IN.get(getattr(cls, "name", ""))
+
+
+def step_blocks(system: System, newton_tol: float = 1e-10) -> Blocks:
     """The blocks of ``system``'s integrator: the alpha family or Radau IIA (others raise ValueError)."""
-    if isinstance(system.stepper, AlphaStepper):
-        return StepBlocks(system, newton_tol)
-    if isinstance(system.stepper, RadauStepper):
-        return RadauBlocks(system, newton_tol)
-    raise ValueError(f"integrator: the optimal control needs the alpha family or Radau IIA, got {system.integrator!r}")
+    cls = BLOCKS.get(blocks_name(system.integrator) or "")
+    if cls is None:
+        raise ValueError(
+            f"integrator: the optimal control needs the alpha family or Radau IIA, got {system.integrator!r}"
+        )
+    return cls(system, newton_tol)
