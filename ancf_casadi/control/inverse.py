@@ -254,7 +254,7 @@ class Identification:
                 step *= max_step / np.max(np.abs(step))
             psi_t = np.clip(psi + step, self.lbw[self.model.n_free :], self.ubw[self.model.n_free :])
             lam, mat, f_ext = self._physical(psi_t)
-            xt = self.calls._newton_solve(x, lam, mat, f_ext, 1e-11, 30)
+            xt = self.calls.newton_solve(x, lam, mat, f_ext, 1e-11, 30)
             if xt is None or misfit(xt) > f or not self.calls.min_eig(xt, lam, mat) > 0:
                 mu *= 10
                 if mu > 1e8:

@@ -165,7 +165,7 @@ class ModelCalls:
         h, inc = 0.0, 1.0 / steps
         while h < 1.0 - 1e-14:
             target = min(1.0, h + inc)
-            xt = self._newton_solve(x, target * lam, mat, target * f_ext, tol, max_iter)
+            xt = self.newton_solve(x, target * lam, mat, target * f_ext, tol, max_iter)
             if xt is None:
                 inc /= 2
                 if inc < 1e-4:
@@ -174,7 +174,9 @@ class ModelCalls:
             x, h = xt, target
         return x, True
 
-    def _newton_solve(self, x, lam, mat, f, tol, max_iter):
+    def newton_solve(self, x, lam, mat, f, tol, max_iter):
+        """Equilibrium under ``lam`` times the model's loads plus ``f`` by full Newton steps from ``x`` (scaled
+        residual below ``tol`` or a scaled step below 1e-13); None when it fails within ``max_iter``."""
         for _ in range(max_iter):
             R, dx = self._newton(x, lam, mat, f)
             r = float(np.max(np.abs(self.s * self.d * np.asarray(R).ravel()), initial=0.0))
