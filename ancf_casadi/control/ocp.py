@@ -1,6 +1,8 @@
 """Optimal control on the integrator's own step: single shooting, multiple shooting or direct transcription.
 
-Every transcription (:mod:`.transcriptions`) takes its dynamics from :mod:`.steps`: the step residual
+A transcription is a class (:mod:`.transcriptions`, chosen by name in ``TRANSCRIPTIONS``) that returns the
+NLP of the dynamics as a description (the contract: :mod:`.nlp`), from which the problem builds its Opti.
+Every transcription takes its dynamics from :mod:`.steps`: the step residual
 that :func:`~ancf_casadi.solvers.dynamics.simulate` zeroes by Newton each step (the alpha family or Radau
 IIA) and the initial acceleration computed the same way, so an optimum re-simulates with
 ``simulate(model, integrator, t_end=T, dt=result.dt, params=result.control)`` to the solvers' tolerances.
@@ -11,8 +13,8 @@ IIA) and the initial acceleration computed the same way, so an optimum re-simula
   theorem).  The one that converges on the flexible slew (see ``benchmarks/README.md``).
 * ``"shooting"``: the states at the interval ends, scaled, are decision variables too, the interval
   Function mapped over the intervals; continuity as equality constraints.
-* ``"direct"`` (alpha family only): the states at every step are decision variables, the step residual
-  and the Newmark update the (sparse) equality constraints.
+* ``"direct"`` (blocks that ``supports_direct``: the alpha family): the states at every step are
+  decision variables, the step residual and the Newmark update the (sparse) equality constraints.
 
 Controls are named model parameters (``ac.PointMoment(..., param="u")``), piecewise linear (values at the
 nodes) or piecewise constant (one value per interval), with bounds; the horizon is fixed or free; free
