@@ -1,14 +1,15 @@
 """The contract between :class:`~.ocp.OptimalControl` and a transcription of its dynamics.
 
-A :class:`Transcription` receives the problem's dynamics as :class:`TranscriptionInputs` and returns the
-NLP that enforces them as a :class:`TranscribedNLP`; the problem builds the NLP (its Opti variables,
-parameters and constraints) from that description.  A transcription writes nothing of the problem's.
+A :class:`Transcription` receives the problem's dynamics as :class:`TranscriptionInputs`, declares the
+variables and parameters it needs (:class:`NlpLayout`) and returns the NLP that enforces the dynamics on
+them as a :class:`TranscribedNLP`; the problem builds its NLP (Opti variables, parameters, constraints)
+from those descriptions.  A transcription writes nothing of the problem's.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -49,12 +50,11 @@ class TranscriptionInputs:
 
 @dataclass(frozen=True)
 class StateVariables:
-    """A block of decision variables: the scaled states at every ``stride``-th step node after the start
-    (column j at step node ``stride * (j + 1)``).  ``symbol`` is a free symbol of the description's
-    expressions, which the NLP's variable of its shape replaces; the warm start's guess is the rollout
-    there over the states' scales."""
+    """A block of decision variables a transcription declares: (rows, columns) ``shape``, the scaled states
+    at every ``stride``-th step node after the start (column j at step node ``stride * (j + 1)``).  The
+    warm start's guess is the rollout there over the states' scales."""
 
-    symbol: ca.MX
+    shape: tuple[int, int]
     stride: int
 
     def guess(self, rollout: np.ndarray, state_scale: np.ndarray) -> np.ndarray:
@@ -64,17 +64,23 @@ class StateVariables:
 
 @dataclass(frozen=True)
 class RowScales:
-    """An NLP parameter (not a decision variable): the scales of constraint rows, ``default`` until the
-    warm start sets ``weights * state_scale[offset : offset + len(weights)]``; ``symbol`` is replaced by
-    the NLP's parameter as :attr:`StateVariables.symbol` is."""
+    """An NLP parameter a transcription declares (not a decision variable): the scales of constraint rows,
+    ``default`` until the warm start sets ``weights * state_scale[offset : offset + len(weights)]``."""
 
-    symbol: ca.MX
     default: np.ndarray
     weights: np.ndarray
     offset: int
 
     def value(self, state_scale: np.ndarray) -> np.ndarray:
         return self.weights * state_scale[self.offset : self.offset + self.weights.size]
+
+
+@dataclass(frozen=True)
+class NlpLayout:
+    """The decision variables and parameters a transcription needs, declared before it transcribes."""
+
+    variables: tuple[StateVariables, ...] = ()
+    scales: tuple[RowScales, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -91,34 +97,28 @@ class TranscribedNLP:
     """What a transcription returns: the NLP that enforces the dynamics.
 
     ``states``: (3 n x N+1) the states at the control nodes, unscaled (x, v, a), as expressions of the
-    inputs and of the ``variables``; evaluated at the NLP's solution they are the optimum's states (the
+    inputs and of the NLP's variables; evaluated at the NLP's solution they are the optimum's states (the
     controls are the problem's own variables).  ``step_states``: the states at every step node (3 n x
     K+1) where the NLP has them, else None (path constraints and integrals then use the control nodes).
-    ``constraints``: the equality constraints of the dynamics, scaled.  ``scales``: the parameters the
-    constraints are scaled by."""
+    ``constraints``: the equality constraints of the dynamics, scaled."""
 
     states: ca.MX
     step_states: ca.MX | None = None
-    variables: tuple[StateVariables, ...] = ()
     constraints: tuple[Constraint, ...] = ()
-    scales: tuple[RowScales, ...] = ()
-
-    @property
-    def symbols(self) -> list[ca.MX]:
-        """The free symbols the NLP's variables, then its parameters, replace."""
-        return [v.symbol for v in self.variables] + [s.symbol for s in self.scales]
 
 
 class Transcription(ABC):
     """A transcription of the dynamics of an optimal-control problem on the integrator's own step.
 
-    Contract: :meth:`transcribe` receives :class:`TranscriptionInputs` (the step blocks and their interval
-    Function, the horizon, the controls at the nodes, the initial state, the material and the states'
-    scales) and returns a :class:`TranscribedNLP`: its decision variables (free symbols with their warm
-    start), its scaled equality constraints, the parameters those are scaled by, and the states at the
-    nodes as expressions of the inputs and variables (how the solution is read back).  It creates no NLP
-    and changes nothing it receives.  :meth:`accepts` says whether it can use a scheme's blocks (checked
-    before :meth:`transcribe`).  :data:`~.transcriptions.TRANSCRIPTIONS` chooses one by its ``name``.
+    Contract: :meth:`layout` declares, from the :class:`TranscriptionInputs` (the step blocks and their
+    interval Function, the horizon, the controls at the nodes, the initial state, the material and the
+    states' scales), the decision variables (with their warm start) and the parameters it needs, as an
+    :class:`NlpLayout`; the problem creates them in its NLP.  :meth:`transcribe` receives the inputs and
+    those symbols and returns a :class:`TranscribedNLP`: the scaled equality constraints of the dynamics
+    and the states at the nodes as expressions of the inputs and variables (how the solution is read
+    back).  A transcription creates no NLP and changes nothing it receives.  :meth:`accepts` says whether
+    it can use a scheme's blocks (checked first).  :data:`~.transcriptions.TRANSCRIPTIONS` chooses one by
+    its ``name``.
     """
 
     name: ClassVar[str]
@@ -128,6 +128,13 @@ class Transcription(ABC):
         """Whether this transcription works on ``blocks`` (default: any scheme's)."""
         return True
 
+    def layout(self, inputs: TranscriptionInputs) -> NlpLayout:
+        """The variables and parameters of the NLP this transcription needs (default: none)."""
+        return NlpLayout()
+
     @abstractmethod
-    def transcribe(self, inputs: TranscriptionInputs) -> TranscribedNLP:
-        """The NLP description of the dynamics (see the class's contract)."""
+    def transcribe(
+        self, inputs: TranscriptionInputs, variables: Sequence[ca.MX], scales: Sequence[ca.MX]
+    ) -> TranscribedNLP:
+        """The NLP description of the dynamics on the NLP's ``variables`` and ``scales`` (the symbols of
+        :meth:`layout`'s declarations, in order)."""

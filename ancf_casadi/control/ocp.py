@@ -32,7 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ancf_casadi.control.controls import MATERIAL_ENTRIES, Control, OcpOptions, Parameter
-from ancf_casadi.control.nlp import TranscribedNLP, TranscriptionInputs
+from ancf_casadi.control.nlp import TranscriptionInputs
 from ancf_casadi.control.outputs import StateOutputs
 from ancf_casadi.control.paths import NodeFunctions
 from ancf_casadi.control.solution import ControlHistory, OcpResult
@@ -216,25 +216,22 @@ class OptimalControl(NodeFunctions):
             mat=self.mat,
             state_scale=self._zsc,
         )
-        self._add_nlp(TRANSCRIPTIONS[self.transcription]().transcribe(inputs))
+        self._add_nlp(inputs)
         self._effort = self._effort_expr(self.T / N)
 
-    def _add_nlp(self, nlp: TranscribedNLP) -> None:
+    def _add_nlp(self, inputs: TranscriptionInputs) -> None:
         """The transcription's variables, parameters and constraints into the problem's Opti; its states."""
-        opti = self.opti
-        self._state_vars = [opti.variable(*v.symbol.shape) for v in nlp.variables]
-        self._row_scales = [opti.parameter(*s.symbol.shape) for s in nlp.scales]
-        for par, s in zip(self._row_scales, nlp.scales, strict=True):
+        opti, transcription = self.opti, TRANSCRIPTIONS[self.transcription]()
+        self._layout = layout = transcription.layout(inputs)
+        self._state_vars = [opti.variable(*v.shape) for v in layout.variables]
+        self._row_scales = [opti.parameter(s.weights.size) for s in layout.scales]
+        for par, s in zip(self._row_scales, layout.scales, strict=True):
             opti.set_value(par, s.default)
-        exprs = [nlp.states] + ([] if nlp.step_states is None else [nlp.step_states])
-        exprs += [c.expr for c in nlp.constraints]
-        if nlp.symbols:
-            exprs = ca.graph_substitute(exprs, nlp.symbols, self._state_vars + self._row_scales)
-        self.Z = exprs[0]
-        self._Zsteps = None if nlp.step_states is None else exprs[1]
-        for c, g in zip(nlp.constraints, exprs[len(exprs) - len(nlp.constraints) :], strict=True):
+        nlp = transcription.transcribe(inputs, self._state_vars, self._row_scales)
+        self.Z, self._Zsteps = nlp.states, nlp.step_states
+        for c in nlp.constraints:
+            g = c.expr
             opti.subject_to(g == c.lower if c.lower == c.upper else opti.bounded(c.lower, g, c.upper))
-        self._nlp = nlp
 
     def _effort_expr(self, h_int):
         total = 0
@@ -318,9 +315,9 @@ class OptimalControl(NodeFunctions):
             sc.append(d * ref)
         self.z_scale = np.concatenate(sc)
         self.opti.set_value(self._zsc, self.z_scale)
-        for var, block in zip(self._state_vars, self._nlp.variables, strict=True):
+        for var, block in zip(self._state_vars, self._layout.variables, strict=True):
             self.opti.set_initial(var, block.guess(Zw, self.z_scale))
-        for par, scales in zip(self._row_scales, self._nlp.scales, strict=True):
+        for par, scales in zip(self._row_scales, self._layout.scales, strict=True):
             self.opti.set_value(par, scales.value(self.z_scale))
         cs = np.array([c.scale for c in self.controls])[:, None]
         self.opti.set_initial(self._Us, np.asarray(u_nodes, dtype=float).reshape(len(self.controls), -1) / cs)

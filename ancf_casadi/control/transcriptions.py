@@ -13,6 +13,7 @@ Each is a :class:`~.nlp.Transcription` (the contract: :class:`~.nlp.Transcriptio
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import cast
 
 import casadi as ca
@@ -20,6 +21,7 @@ import numpy as np
 
 from ancf_casadi.control.nlp import (
     Constraint,
+    NlpLayout,
     RowScales,
     StateVariables,
     TranscribedNLP,
@@ -49,7 +51,9 @@ def start_state(inputs: TranscriptionInputs):
 class SingleShooting(Transcription):
     name = "single"
 
-    def transcribe(self, inputs: TranscriptionInputs) -> TranscribedNLP:
+    def transcribe(
+        self, inputs: TranscriptionInputs, variables: Sequence[ca.MX], scales: Sequence[ca.MX]
+    ) -> TranscribedNLP:
         N = inputs.intervals
         z0 = start_state(inputs)
         h_int = inputs.horizon / N
@@ -62,9 +66,15 @@ class SingleShooting(Transcription):
 class MultipleShooting(Transcription):
     name = "shooting"
 
-    def transcribe(self, inputs: TranscriptionInputs) -> TranscribedNLP:
-        N, n, zsc = inputs.intervals, inputs.blocks.n, inputs.state_scale
-        Zs = ca.MX.sym("Zs", 3 * n, N)  # scaled states at the nodes 1..N
+    def layout(self, inputs: TranscriptionInputs) -> NlpLayout:
+        shape = (3 * inputs.blocks.n, inputs.intervals)  # scaled states at the nodes 1..N
+        return NlpLayout((StateVariables(shape, inputs.steps),))
+
+    def transcribe(
+        self, inputs: TranscriptionInputs, variables: Sequence[ca.MX], scales: Sequence[ca.MX]
+    ) -> TranscribedNLP:
+        N, zsc = inputs.intervals, inputs.state_scale
+        (Zs,) = variables
         Z = ca.repmat(zsc, 1, N) * Zs
         states = ca.horzcat(start_state(inputs), Z)  # nodes 0..N, unscaled
         h_int = inputs.horizon / N
@@ -72,7 +82,7 @@ class MultipleShooting(Transcription):
         F = inputs.interval.map(N, "serial")
         Znext = F(states[:, :N], *interval_inputs(inputs), h_int / inputs.steps, t0, inputs.mat)
         continuity = Constraint(ca.vec((Znext - Z) / ca.repmat(zsc, 1, N)))
-        return TranscribedNLP(states, None, (StateVariables(Zs, inputs.steps),), (continuity,))
+        return TranscribedNLP(states, None, (continuity,))
 
 
 def step_weights(N: int, m: int, linear: bool) -> np.ndarray:
@@ -98,12 +108,20 @@ class Direct(Transcription):
     def accepts(cls, blocks: Blocks) -> bool:
         return blocks.supports_direct
 
-    def transcribe(self, inputs: TranscriptionInputs) -> TranscribedNLP:
+    def layout(self, inputs: TranscriptionInputs) -> NlpLayout:
+        n, K = inputs.blocks.n, inputs.intervals * inputs.steps
+        mass = np.array(ca.densify(inputs.blocks.system.M_ff)).diagonal()
+        # the scaled states at the step nodes 1..K; the residual rows' scales: mass times acceleration
+        return NlpLayout((StateVariables((3 * n, K), 1),), (RowScales(np.ones(n), mass, 2 * n),))
+
+    def transcribe(
+        self, inputs: TranscriptionInputs, variables: Sequence[ca.MX], scales: Sequence[ca.MX]
+    ) -> TranscribedNLP:
         N, m, zsc, mat = inputs.intervals, inputs.steps, inputs.state_scale, inputs.mat
         b = cast(StepBlocks, inputs.blocks)  # accepts(): blocks with the step residual and update
         n = b.n
         K = N * m
-        Zs = ca.MX.sym("Zs", 3 * n, K)  # scaled states at the step nodes 1..K
+        (Zs,), (rsc,) = variables, scales
         Zall = ca.repmat(zsc, 1, K) * Zs
         W = {lin: ca.DM(step_weights(N, m, lin)) for lin in (True, False)}
         rows = [inputs.controls[i, :] @ W[lin] for i, lin in enumerate(inputs.linear)]
@@ -124,15 +142,12 @@ class Direct(Transcription):
         )
         res = rfun.map(K, "serial")(X[:, 1:], X[:, :K], V[:, :K], A[:, :K], R[:, :K], h, t[:, 1:], P[:, 1:], mat)
         a_new, v_new = b.update(X[:, 1:], X[:, :K], V[:, :K], A[:, :K], h)
-        rsc = S("rsc", n)  # the residual rows' scales: mass times acceleration
-        mass = np.array(ca.densify(b.system.M_ff)).diagonal()
         constraints = (
             Constraint(ca.vec(res / ca.repmat(rsc, 1, K))),
             Constraint(ca.vec((a_new - A[:, 1:]) / ca.repmat(zsc[2 * n :], 1, K))),
             Constraint(ca.vec((v_new - V[:, 1:]) / ca.repmat(zsc[n : 2 * n], 1, K))),
         )
-        scales = (RowScales(rsc, np.ones(n), mass, 2 * n),)
-        return TranscribedNLP(Z[:, ::m], Z, (StateVariables(Zs, 1),), constraints, scales)
+        return TranscribedNLP(Z[:, ::m], Z, constraints)
 
 
 TRANSCRIPTIONS: dict[str, type[Transcription]] = {cls.name: cls for cls in (SingleShooting, MultipleShooting, Direct)}

@@ -17,7 +17,7 @@ import pytest
 
 import ancf_casadi as ac
 from ancf_casadi.control import Control, OptimalControl
-from ancf_casadi.control.nlp import TranscribedNLP, Transcription, TranscriptionInputs
+from ancf_casadi.control.nlp import NlpLayout, TranscribedNLP, Transcription, TranscriptionInputs
 from ancf_casadi.control.steps import BLOCKS, RadauBlocks, StepBlocks, step_blocks
 from ancf_casadi.control.transcriptions import TRANSCRIPTIONS, Direct
 from ancf_casadi.solvers.dynamics import BDF2, GeneralizedAlpha, RadauIIA, System
@@ -90,30 +90,34 @@ def contract_inputs(model: ac.Model, steps: int) -> TranscriptionInputs:
 
 
 @pytest.mark.parametrize("name", list(TRANSCRIPTIONS))
-def test_a_transcription_returns_the_nlp_in_its_inputs_and_its_own_symbols(name):
+def test_a_transcription_declares_its_variables_and_returns_the_nlp_on_them(name):
     m = 2
     inputs = contract_inputs(cantilever(), m)
-    nlp = TRANSCRIPTIONS[name]().transcribe(inputs)
+    transcription = TRANSCRIPTIONS[name]()
+    layout = transcription.layout(inputs)
+    assert isinstance(layout, NlpLayout)
+    variables = [ca.MX.sym(f"var{i}", *v.shape) for i, v in enumerate(layout.variables)]
+    scales = [ca.MX.sym(f"par{i}", s.weights.size) for i, s in enumerate(layout.scales)]
+    nlp = transcription.transcribe(inputs, variables, scales)
     assert isinstance(nlp, TranscribedNLP)
     n, K = inputs.blocks.n, N * m
     assert nlp.states.shape == (3 * n, N + 1)
-    own = {s.name() for s in nlp.symbols}
     exprs = [nlp.states] + [c.expr for c in nlp.constraints]
     if nlp.step_states is not None:
         exprs.append(nlp.step_states)
     free = {s.name() for e in exprs for s in ca.symvar(e)}
-    assert free <= {"U", "mat", "zsc", "T"} | own, free
+    assert free <= {"U", "mat", "zsc", "T"} | {s.name() for s in variables + scales}, free
     rows = sum(c.expr.numel() for c in nlp.constraints)
     count = {"single": 0, "shooting": 3 * n * N, "direct": 3 * n * K}[name]
-    assert sum(v.symbol.numel() for v in nlp.variables) == rows == count
+    assert sum(v.numel() for v in variables) == rows == count
     if name == "direct":
         assert nlp.step_states is not None and nlp.step_states.shape == (3 * n, K + 1)
-        assert [s.symbol.numel() for s in nlp.scales] == [n]
+        assert [s.numel() for s in scales] == [n]
     # the warm start's guesses: the rollout at the variables' step nodes over the states' scales
     rollout = np.arange(3 * n * (K + 1), dtype=float).reshape(3 * n, K + 1)
-    for v in nlp.variables:
+    for v in layout.variables:
         guess = v.guess(rollout, np.full(3 * n, 2.0))
-        assert guess.shape == v.symbol.shape and guess[0, -1] == rollout[0, K] / 2
+        assert guess.shape == v.shape and guess[0, -1] == rollout[0, K] / 2
 
 
 def test_the_integrator_s_declared_blocks_choose_them():
