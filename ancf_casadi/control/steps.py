@@ -174,22 +174,10 @@ class RadauBlocks(Blocks):
 BLOCKS: dict[str, type[Blocks]] = {"alpha": StepBlocks, "radau": RadauBlocks}
 """The blocks of the schemes, by the name an integrator class declares as ``ocp_blocks``."""
 
-BUILT_IN = {"generalized_alpha": "alpha", "hht": "alpha", "newmark": "alpha", "radau_iia": "radau"}
-"""The blocks of the library's integrators by their ``name``, for a class that declares no ``ocp_blocks``."""
-
-
-def blocks_name(integrator) -> str | None:
-    """The key in :data:`BLOCKS` of ``integrator``: its class's ``ocp_blocks`` (None: it has none), or
-    for a class without the attribute the built-in entry of its ``name``."""
-    cls = type(integrator)
-    if hasattr(cls, "ocp_blocks"):
-        return getattr(cls, "ocp_blocks", None)
-    return BUILT_IN.get(getattr(cls, "name", ""))
-
 
 def step_blocks(system: System, newton_tol: float = 1e-10) -> Blocks:
     """The blocks of ``system``'s integrator: the alpha family or Radau IIA (others raise ValueError)."""
-    cls = BLOCKS.get(blocks_name(system.integrator) or "")
+    cls = BLOCKS.get(system.integrator.ocp_blocks or "")
     if cls is None:
         raise ValueError(
             f"integrator: the optimal control needs the alpha family or Radau IIA, got {system.integrator!r}"
