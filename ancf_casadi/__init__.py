@@ -13,6 +13,7 @@ Build a beam, support it, load it, solve::
 from ancf_casadi import analytic, results
 from ancf_casadi.app.scene import SceneError, load_scene
 from ancf_casadi.assembly.functions import ModelFunctions
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.elements import ELEMENTS, Element, get_element
 from ancf_casadi.kernels.kernel import element_kernel
 from ancf_casadi.kernels.materials import Law, Material, isotropic, paper_shear_factor, plane_strain, plane_stress
@@ -42,7 +43,6 @@ from ancf_casadi.model.loads import (
     PointMoment,
 )
 from ancf_casadi.model.mesh import Beam
-from ancf_casadi.model.model import Model
 from ancf_casadi.model.structure import Joint, Member, Structure
 from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.selection.models import choose_model

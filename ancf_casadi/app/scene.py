@@ -21,11 +21,11 @@ from ancf_casadi.app import scene_members
 from ancf_casadi.app.analysis import DynamicAnalysis, PathAnalysis, StaticAnalysis, analysis_from_table
 from ancf_casadi.app.auto import AutoModel, from_table, template_defaults
 from ancf_casadi.app.scene_tables import SceneError, check_table, under
+from ancf_casadi.assembly.model import ItemError, Model
 from ancf_casadi.kernels.materials import Material, paper_shear_factor
 from ancf_casadi.model.constraints import SUPPORTS
 from ancf_casadi.model.loads import LOADS, PointMoment
 from ancf_casadi.model.mesh import Beam
-from ancf_casadi.model.model import ItemError, Model
 from ancf_casadi.model.structure import Structure
 from ancf_casadi.solvers.statics import Ipopt, solve_static
 

@@ -4,7 +4,7 @@ The assembly builds the casadi Functions of a model (:mod:`ancf_casadi.assembly.
 its coordinate partition, its material and loads, and how to evaluate the element kernel.  It states these
 needs as a structural type, so that it depends on the pieces of a model (the numbering, the mesh, the loads)
 and not on the model class, which builds its Functions through the assembly.
-:class:`~ancf_casadi.model.model.Model` satisfies it.
+:class:`~ancf_casadi.assembly.model.Model` satisfies it.
 """
 
 from __future__ import annotations

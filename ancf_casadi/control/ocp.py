@@ -41,7 +41,7 @@ from ancf_casadi.control.transcriptions import TRANSCRIPTIONS
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, RadauIIA, System
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 class OptimalControl(NodeFunctions):

@@ -183,7 +183,7 @@ def forward_check(model, forces: ForceBasis, result: ShapeResult, steps: int = 1
     """Solve the forward static problem with the optimal forces from the straight reference
     (:func:`ancf_casadi.solve_static`, IPOPT, ``steps`` load steps) and return the largest difference of
     the nodal coordinates from the optimum's (m) and whether the solve converged."""
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
     from ancf_casadi.solvers.statics import Ipopt, solve_static
 
     check = Model(model.beam, model.material, model.constraints, model.loads + tuple(forces.loads(result.u)))

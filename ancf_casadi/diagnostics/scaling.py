@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 def energy_scale(model: Model) -> float:

@@ -14,7 +14,7 @@ from ancf_casadi.kernels.shapes import shape_values
 from ancf_casadi.model.points import stations
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 def sample_x(model: Model, per_element: int = 8, member: str | None = None) -> np.ndarray:

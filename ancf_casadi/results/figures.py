@@ -25,8 +25,8 @@ from ancf_casadi.results.centreline import Centreline
 from ancf_casadi.results.video import find_ffmpeg, write_mp4
 
 if TYPE_CHECKING:
+    from ancf_casadi.assembly.model import Model
     from ancf_casadi.model.dofs import DofMap
-    from ancf_casadi.model.model import Model
 
 AXIS_NAMES = ("x", "y", "z")
 SUPPORT_MARKERS = {"clamp": "s", "rotating_clamp": "s", "pin": "^", "prescribed": "D"}

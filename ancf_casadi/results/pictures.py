@@ -29,7 +29,7 @@ from ancf_casadi.results.video import find_ffmpeg
 from ancf_casadi.results.vtk import write_collection, write_polylines
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 VIDEO_FORMATS = ("gif", "mp4")
 

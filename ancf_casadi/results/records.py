@@ -11,7 +11,7 @@ import numpy as np
 from ancf_casadi.model.points import node_positions, pad3, point, rotation
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 def point_record(model: Model, q, x: float, member: str | None = None) -> dict:

@@ -13,7 +13,7 @@ from ancf_casadi.results.records import displacement_table, point_record
 from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 @dataclass(frozen=True)

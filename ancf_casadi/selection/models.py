@@ -52,11 +52,11 @@ from functools import partial
 
 import numpy as np
 
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.elements import get_element
 from ancf_casadi.kernels.materials import Law
 from ancf_casadi.kernels.preintegration import select_kernel
 from ancf_casadi.model.mesh import Beam
-from ancf_casadi.model.model import Model
 from ancf_casadi.selection.estimate import NOMINAL_ORDER, Estimate, asymptotic, richardson, static_tip
 from ancf_casadi.selection.model_error import cable_terms, physics_record, shear_ratio
 from ancf_casadi.selection.records import SAFETY, Candidate, Choice, median_cpu, requested_tol

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TypeVar
 
-from ancf_casadi.model.model import Model
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.selection.estimate import Estimate
 
 T = TypeVar("T")

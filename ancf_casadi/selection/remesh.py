@@ -7,13 +7,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.elements import get_element
 from ancf_casadi.kernels.materials import Law, Material
 from ancf_casadi.model.constraints import Symmetry
 from ancf_casadi.model.geometry import Curve
 from ancf_casadi.model.loads import MomentFormulation, PointMoment
 from ancf_casadi.model.mesh import Beam
-from ancf_casadi.model.model import Model
 
 
 def check_remeshable(model: Model) -> None:

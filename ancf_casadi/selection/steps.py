@@ -9,7 +9,7 @@ from functools import partial
 
 import numpy as np
 
-from ancf_casadi.model.model import Model
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.selection.estimate import Estimate, step_doubling
 from ancf_casadi.selection.records import SAFETY, Candidate, Choice, median_cpu, requested_tol
 

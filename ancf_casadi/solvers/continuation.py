@@ -26,9 +26,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.diagnostics.scaling import scaling
 from ancf_casadi.kernels.blas import single_threaded
-from ancf_casadi.model.model import Model
 from ancf_casadi.model.points import pad3
 from ancf_casadi.progress import Progress
 from ancf_casadi.results.records import displacement_table

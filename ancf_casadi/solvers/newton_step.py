@@ -9,7 +9,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ancf_casadi.assembly.functions import STATIC_INPUTS
-from ancf_casadi.model.model import Model
+from ancf_casadi.assembly.model import Model
 
 
 def step_function(model: Model, solver: str, linsol: ca.Linsol | None = None) -> ca.Function:

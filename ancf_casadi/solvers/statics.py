@@ -19,9 +19,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ancf_casadi import diagnostics
+from ancf_casadi.assembly.model import Model
 from ancf_casadi.diagnostics.scaling import scaling
 from ancf_casadi.kernels.compiled import FastCall
-from ancf_casadi.model.model import Model
 from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, roundoff_floor
 from ancf_casadi.solvers.newton_step import early_linsol, step_function

@@ -1,5 +1,6 @@
-"""The package's architecture, read from its source with ``ast``: no import cycle, no import of another
-module's private name, no module over 400 lines, and a public API that exposes every name it lists.
+"""The package's architecture, read from its source with ``ast``: no import cycle, packages that import
+only the layers below them, no import of another module's private name, no module over 400 lines, and a
+public API that exposes every name it lists.
 
 Every import counts as an edge of the import graph, also one inside a function and one under
 ``if TYPE_CHECKING:`` (hiding an import does not remove the dependency).  ``from pkg import name`` is an
@@ -19,6 +20,24 @@ import ancf_casadi as ac
 
 PACKAGE = Path(ac.__file__).resolve().parent
 MAX_LINES = 400
+
+# The layers, bottom up: a module may import its own layer and those listed before it.  ``status`` and
+# ``progress`` are the leaves every layer reports with; ``ancf_casadi`` (the public API) re-exports the rest.
+LAYERS = (
+    "status",
+    "progress",
+    "kernels",
+    "elements",
+    "model",
+    "assembly",
+    "diagnostics",
+    "results",
+    "solvers",
+    "analytic",
+    "selection",
+    "control",
+    "app",
+)
 
 
 @dataclass(repr=False)
@@ -178,6 +197,31 @@ def test_the_import_graph_has_no_cycle(graph):
     assert not cycles, "import cycles, one per strongly connected component:\n" + "\n".join(cycles)
 
 
+def layer(module: str) -> str:
+    """The layer of a dotted module name: its first part below the package (``""`` for the package itself)."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def upward_imports(edges: dict[str, set[str]], layers: tuple[str, ...]) -> list[str]:
+    """Every edge from a module to a layer above its own (or to the top, the public API) as ``a -> b``."""
+    rank = {name: i for i, name in enumerate(layers)} | {"": len(layers)}
+    return sorted(
+        f"{a} -> {b}" for a, targets in edges.items() if layer(a) for b in targets if rank[layer(b)] > rank[layer(a)]
+    )
+
+
+def test_every_module_belongs_to_a_layer(graph):
+    assert {layer(m) for m in graph.modules} - {""} == set(LAYERS)
+
+
+def test_each_layer_imports_only_itself_and_the_layers_below(graph):
+    """The package graph is then acyclic too: data flow one way, element -> model -> assembly -> solvers ->
+    results -> studies and app."""
+    assert "ancf_casadi.model.dofs" in graph.edges["ancf_casadi.assembly.functions"]  # the scan sees the edges
+    assert not upward_imports(graph.edges, LAYERS)
+
+
 def test_no_module_imports_another_modules_private_name(graph):
     found = [f"{importer} imports {name} from {module}" for importer, module, name in graph.private]
     assert not found, "\n".join(found)
@@ -233,3 +277,9 @@ def test_the_cycle_and_the_private_names_are_found(sample):
     assert a_cycle(edges, component) == ["pkg.a", "pkg.b", "pkg.sub", "pkg.sub.c", "pkg.a"]
     assert strongly_connected(sample.edges) == []
     assert sorted(sample.private) == [("pkg.high", "pkg.low", "_hidden"), ("pkg.sub.c", "pkg.low", "_hidden")]
+
+
+def test_an_import_from_a_higher_layer_is_found(sample):
+    # pkg.sub.c imports pkg.a and pkg.low; with the layers low < sub < a, its import of a goes upwards
+    assert upward_imports(sample.edges, ("low", "sub", "b", "a", "high", "d")) == ["pkg.sub.c -> pkg.a"]
+    assert upward_imports(sample.edges, ("low", "a", "b", "sub", "high")) == ["pkg.a -> pkg.b", "pkg.b -> pkg.sub"]

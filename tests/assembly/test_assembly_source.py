@@ -83,15 +83,17 @@ def test_an_attribute_outside_the_protocol_is_out_of_reach():
         _ = pieces(beam_model()).free_index
 
 
-def test_no_assembly_module_imports_the_model_class():
-    """Counting imports under ``if TYPE_CHECKING:`` and inside functions: each is an edge of the import graph."""
+def test_no_other_assembly_module_imports_the_model_class():
+    """The builders read a model through the protocol only.  Counting imports under ``if TYPE_CHECKING:`` and inside functions: each is an edge of the import graph."""
     folder = pathlib.Path(assembly.__file__).parent
     imported = set()
     for path in folder.glob("*.py"):
+        if path.name == "model.py":
+            continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom) and node.module:
                 imported.add(node.module)
             elif isinstance(node, ast.Import):
                 imported.update(a.name for a in node.names)
     assert "ancf_casadi.model.dofs" in imported  # the scan sees the assembly's imports
-    assert "ancf_casadi.model.model" not in imported
+    assert "ancf_casadi.assembly.model" not in imported

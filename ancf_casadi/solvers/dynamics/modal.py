@@ -11,7 +11,7 @@ import numpy as np
 from ancf_casadi.solvers.dynamics import calls
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 def highest_frequency(model: Model) -> float:

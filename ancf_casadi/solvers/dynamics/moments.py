@@ -18,7 +18,7 @@ from ancf_casadi.model.loads import PointMoment
 from ancf_casadi.model.rotation import gradient_operators
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 @dataclass

@@ -24,7 +24,7 @@ from ancf_casadi.kernels.compiled import CompileOptions
 from ancf_casadi.solvers.dynamics.base import Newton, NewtonFunctions, State, Step
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 class Stepper(Protocol):

@@ -24,7 +24,7 @@ from ancf_casadi.solvers.dynamics.trajectory import Trajectory
 from ancf_casadi.status import Status
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
 
 
 def _check(model, integrator, t_end, dt, opts: SimulateOptions, damping, system) -> None:

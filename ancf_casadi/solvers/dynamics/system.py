@@ -18,7 +18,7 @@ from ancf_casadi.solvers.dynamics.moments import MomentTracker
 from ancf_casadi.solvers.dynamics.options import Rayleigh
 
 if TYPE_CHECKING:
-    from ancf_casadi.model.model import Model
+    from ancf_casadi.assembly.model import Model
     from ancf_casadi.solvers.dynamics.protocols import Integrator
 
 

@@ -9,8 +9,8 @@ in displacements keeps the round-off of the strains proportional to the strains 
 a definition: it validates its input on construction and holds no graph and no solver state; its casadi
 Functions are built once by :func:`ancf_casadi.assembly.functions.model_functions` (cached as ``Model.functions``).
 
-The model is the one module of this package that uses the assembly: the assembly reads a model through
-:class:`~ancf_casadi.assembly.source.AssemblySource` and does not import this module.
+The model sits at the top of the assembly layer: the builders it calls read a model through
+:class:`~ancf_casadi.assembly.source.AssemblySource` and do not import this module.
 """
 
 from __future__ import annotations
