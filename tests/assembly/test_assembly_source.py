@@ -84,7 +84,8 @@ def test_an_attribute_outside_the_protocol_is_out_of_reach():
 
 
 def test_no_other_assembly_module_imports_the_model_class():
-    """The builders read a model through the protocol only.  Counting imports under ``if TYPE_CHECKING:`` and inside functions: each is an edge of the import graph."""
+    """The builders read a model through the protocol only.  Counting imports under ``if TYPE_CHECKING:``
+    and inside functions: each is an edge of the import graph."""
     folder = pathlib.Path(assembly.__file__).parent
     imported = set()
     for path in folder.glob("*.py"):
