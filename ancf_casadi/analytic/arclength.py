@@ -77,7 +77,7 @@ class _System:
     """F, its Jacobian, and the limit-point system, from one casadi Function ``y -> F`` (built once)."""
 
     def __init__(self, residual: ca.Function) -> None:
-        expanded = residual.expand()  # the RK4 loops unrolled: a scalar graph, ten times faster to evaluate
+        expanded = residual.expand()  # the RK4 loops unrolled: a scalar graph, without MX's per-node dispatch
         y = ca.SX.sym("y", residual.size1_in(0))
         f = expanded(y)
         self.n = f.size1()

@@ -5,8 +5,7 @@ the study (its module's ``EXPECTED_FAILURES`` says why; the failure is then show
 
 Studies run with one BLAS thread (:func:`ancf_casadi.kernels.blas.single_threaded`): their dense linear algebra is small
 (Gauss rules, mass factorisations of a few hundred coordinates), where waking OpenBLAS's threads costs
-more than the work: on a busy 2-core machine, 50 Gauss rules and Cholesky factors of a 160 x 160 mass
-took 10 s of CPU on all threads against 0.04 s on one.
+more than the work (the figures: ``benchmarks/README.md``, "The library's own runs").
 """
 
 from __future__ import annotations

@@ -131,8 +131,8 @@ def _function(name: str, inputs: list, outputs: list, in_names, out_names, p_def
 def compiled_kernel(kernel: Kernel, options: CompileOptions) -> CompiledKernel:
     """The element kernel compiled with ``options`` (:func:`ancf_casadi.kernels.compiled.compile_kernel`), keyed
     and loaded once per process and setting: the options, ``ANCF_CASADI_NO_COMPILE``, the cache folder and the
-    compiler (keying serialises the kernel's Functions: 0.03-0.08 s for a planar element, paid by every model
-    otherwise).  The models of a process that share a kernel share its compiled form."""
+    compiler (keying serialises the kernel's Functions, which every model would otherwise pay again).  The
+    models of a process that share a kernel share its compiled form."""
     return _compiled_kernel_once(kernel, options, disabled_by_env(), str(options.cache_path()), options.compiler_name())
 
 
@@ -145,8 +145,7 @@ def _compiled_kernel_once(kernel: Kernel, options: CompileOptions, *setting: obj
 MAP_CHUNK = 4096
 
 # a loads graph of more MX nodes than this is differentiated as SX: every loads graph that has any.  A small one
-# too: the MX tangent of a tip moment on 4 elements had 9109 nodes (40 as SX) and its step call cost 2.5x that of
-# 5 elements (where the former bound of 100 nodes switched to SX)
+# too: the MX tangent of a tip moment on 4 elements has 9109 nodes where its SX form has 40
 SX_LOAD_NODES = 0
 
 
@@ -155,8 +154,8 @@ def _loads(model: AssemblySource, q: ca.MX, x: ca.MX, t: ca.MX, p: ca.MX, P: ca.
 
     The loads graph (the unwrapped angle of a tip moment visits every node: 2000 MX nodes at 100 elements) is
     expanded to SX and differentiated there, in the coordinates q:
-    ``P^T dW/dq``, ``P^T (dW/dq)_q P``: its AD and its evaluation are then many times cheaper (in MX, 0.8 s to
-    build the Functions of a 100-element model under a tip moment)."""
+    ``P^T dW/dq``, ``P^T (dW/dq)_q P``: AD of a scalar graph makes a scalar graph, where AD of the MX graph
+    would carry its nodes into every derivative."""
     qs = ca.MX.sym("q", model.dofs.n_dofs)
     work, force = _load_terms(model, qs, t, p)
     graph = ca.Function("loads", [qs, t, p], [work, force])

@@ -8,8 +8,8 @@ coordinate), so the assembly is a sum of gathers (:class:`Gather`): the nonzeros
 ``r`` contributions, the ``r``-th in ascending order of ``v`` (a chain of elements: one layer over all nonzeros,
 a second over the blocks of the shared nodes).  Summed in the order of the matrix product it replaces
 (``nonzeros(K) = A_h vec(H_e)`` with a constant 0/1 matrix, the form kept for joints, whose coefficients are
-not 0/1), both give the same bits.  That constant was copied into the work vector at every call and cost 24
-bytes per entry of ``vec(H_e)`` as data and again as work; the gathers store 8 bytes per entry (the source
+not 0/1), both give the same bits.  That constant matrix stores 24 bytes per entry of ``vec(H_e)`` as data
+and is copied into the work vector at every call; the gathers store 8 bytes per entry (the source
 index; a run of consecutive target positions is a slice) and write into one vector of the tangent's nonzeros,
 in place, element block after element block (the kernels are mapped in chunks), so the work vector holds the
 tangent and one block.
@@ -36,7 +36,8 @@ _ELEMENT_BLOCK = 1 << 13
 
 
 def _sorted_unique(a: np.ndarray) -> np.ndarray:
-    """The distinct values of ``a``, ascending (a sort: numpy's hashed ``unique`` is several times slower here)."""
+    """The distinct values of ``a``, ascending (a sort and a comparison of neighbours: on these index arrays
+    quicker than numpy's hashed ``unique``)."""
     a = np.sort(a)
     keep = np.ones(a.size, dtype=bool)
     keep[1:] = a[1:] != a[:-1]

@@ -1,11 +1,11 @@
 """Size checks against this machine, before any graph is built.
 
-The estimates are linear models of measured runs (interpreted casadi path, one static solve); they are
-meant to be right within a factor of a few, enough to refuse a run that cannot fit and to warn about a long
-one.  Measured: peak resident memory 20-26 kB per ``cable`` element at 1000-4000 elements (about 350 B per
-Hessian entry) and 6.8 GB at 10^5 elements (1.1 kB per entry, the value used: memory grows faster than
-linearly there); a Newton iteration 14 us per ``cable`` element and 400 us per ``ne`` element (4e-8 s per
-Hessian entry and Gauss point):
+The estimates are linear models fitted to measured runs (interpreted casadi path, one static solve; the
+runs are in ``benchmarks/README.md``, ``bench_static_scaling.py``); they are meant to be right within a
+factor of a few, enough to refuse a run that cannot fit and to warn about a long one.  ``MEMORY_PER_ENTRY``
+is the peak resident memory per Hessian entry of the largest run (memory grows faster than linearly with the
+mesh, so the largest run bounds the smaller ones), ``TIME_PER_ENTRY`` the time of a Newton iteration per
+Hessian entry and Gauss point:
 
 * memory: ``BASE_MEMORY + n_elements * MEMORY_PER_ENTRY * n_e**2`` bytes, ``n_e`` the element's
   coordinates (its Hessian block has ``n_e**2`` entries; graphs, maps and factorisations scale with it);

@@ -2,7 +2,7 @@
 
 numpy's bundled OpenBLAS runs every LAPACK call on all cores; for the small dense problems of this
 package (an 80 x 80 symmetric eigenproblem of a continuation step) waking the threads costs far more
-than the work (8.6 ms against 0.23 ms single-threaded, measured on a busy 2-core machine).
+than the work (``benchmarks/README.md``, "The library's own runs").
 :func:`single_threaded` runs a block with one BLAS thread and restores the previous count on exit; the
 library is found among the loaded shared objects of the process (OpenBLAS of the numpy wheels); where
 none is found the block runs unchanged.  The count is process-wide while the block runs, so the context

@@ -265,8 +265,9 @@ def with_derivatives(loaded: ca.Function, original: ca.Function) -> ca.Function:
     derivatives through it, so a graph on the compiled Function (a rootfinder, an NLP with exact Hessians)
     differentiates as the interpreted one does, to round-off.  Only the derivatives run interpreted; casadi
     generates the derivatives of that Jacobian (second order and up) when they are first asked for.  Building
-    the wrapper builds ``original``'s Jacobian once (casadi keeps it with ``original``).  A call costs a few
-    microseconds more than ``loaded``'s: map a kernel with :func:`mapped_with_derivatives`, not this."""
+    the wrapper builds ``original``'s Jacobian once (casadi keeps it with ``original``).  A call adds the
+    wrapper's overhead to ``loaded``'s, per element in a map: map a kernel with :func:`mapped_with_derivatives`,
+    not this."""
     if path_of(loaded) != COMPILED:
         return loaded
     args = [ca.MX.sym(original.name_in(i), original.sparsity_in(i)) for i in range(original.n_in())]
@@ -283,7 +284,7 @@ def mapped_with_derivatives(loaded: ca.Function, original: ca.Function, n: int, 
     """``loaded`` mapped over ``n`` elements (``threads`` > 1: in threads), with the derivatives of ``original``
     mapped the same way: one wrapper around the whole map (no per-element overhead), whose Jacobian is
     ``original``'s element Jacobian mapped and laid out block-diagonally (a graph of a few nodes whatever
-    ``n``; casadi's own Jacobian of a map is built element by element, seconds at 10^4 elements).  The
+    ``n``; casadi's own Jacobian of a map is built element by element, a graph that grows with ``n``).  The
     inputs and outputs of ``original`` must be column vectors (the element kernels' are)."""
     if any(original.size2_in(i) != 1 for i in range(original.n_in())) or any(
         original.size2_out(i) != 1 for i in range(original.n_out())
@@ -323,7 +324,7 @@ def compile_kernel(kernel: Kernel, options: CompileOptions | None = None) -> Com
     residual's kernel) is differentiable to any order through the interpreted kernel's derivatives
     (:func:`with_derivatives`; mapped: :meth:`CompiledKernel.mapped_gradient`): continuation, rootfinders and
     optimal control differentiate it.  The Hessian kernel ships no derivatives (their interpreted Jacobian,
-    third derivatives of the energy, would take seconds to minutes to build): a graph that differentiates a
+    third derivatives of the energy, would be a graph far larger than the kernel): a graph that differentiates a
     compiled model's tangent raises ``Derivatives cannot be calculated for hU_...``."""
     energy, adjoint = compile_functions([kernel.energy, kernel.energy.reverse(1)], options)
     if energy.compiled and energy.library is not None:
@@ -350,9 +351,10 @@ def _energy_with_derivatives(energy: Compiled, adjoint: Compiled, original: ca.F
 class FastCall:
     """Calls ``f`` through casadi's buffer interface: numpy in, numpy out, no DM conversion per call.
 
-    A plain ``f(x, ...)`` from Python converts every argument and result (about 0.1-0.3 ms a call, whatever
-    ``f`` computes); here the inputs are copied into preallocated arrays and the results are written into
-    preallocated arrays (the nonzeros of a sparse result, column-major).  Inputs are dense: a matrix is
+    A plain ``f(x, ...)`` from Python converts every argument and result to DM (a fixed cost per call, whatever
+    ``f`` computes; ``benchmarks/bench_compiled.py`` compares the two); here the inputs are copied into
+    preallocated arrays and the results are written into preallocated arrays (the nonzeros of a sparse result,
+    column-major).  Inputs are dense: a matrix is
     passed by columns.  The returned arrays are reused
     by the next call: copy what must outlive it.
     """

@@ -89,10 +89,11 @@ def _chord_relative(field: PointField) -> PointField:
     (the position shape functions sum to one), formed from the chord ``p2 - p1`` (exact in floating point for
     neighbouring nodes) instead of sums of terms of size ``|p| / l_e^2`` that cancel to the curvature.
 
-    Measured on the slender cantilever (``benchmarks/bench_precision.py``, tests/diagnostics/test_precision_cable.py): on
-    10^4 elements at the deformed state the element gradient was off by up to 4e-4 of its largest entry with
-    the positions, 7e-8 from the chords; the Hessian entries 1e-13 and 1e-15.  (The Newton step's own loss,
-    the tangent's condition, is another matter: :mod:`ancf_casadi.solvers.refine`.)"""
+    Measured on the slender cantilever (``benchmarks/bench_precision.py``,
+    tests/diagnostics/test_precision_cable.py): on 10^4 elements at the deformed state the element gradient was off
+    by up to 4e-4 of its largest entry with the positions, 7e-8 from the chords; the Hessian entries 1e-13 and
+    1e-15.  (The Newton step's own loss, the tangent's condition, is another matter:
+    :mod:`ancf_casadi.solvers.refine`.)"""
     el = field.element
     dim = el.dim
     per_node = len(el.coordinates) * dim

@@ -46,8 +46,8 @@ from ancf_casadi.kernels.shapes import shape_derivative, shape_function
 _VOIGT = {2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))}
 _DROP = 1e-12  # |M_ij| below this times sqrt(M_ii M_jj) is quadrature round-off of an exact zero
 # auto: pre-integrate the tangent where the Gauss rule has at least this many points, the spatial rules
-# (benchmarks/bench_preintegration.py: the Hessian 6-12x faster there, interpreted and compiled; 1.3-2x for
-# the planar elements, not worth replacing their compiled libraries in the caches)
+# (there the closed-form Hessian is a fraction of the Gauss-point graph; for the planar elements the gain is
+# small, not worth replacing their compiled libraries in the caches: benchmarks/bench_preintegration.py)
 AUTO_MIN_POINTS = 45
 
 
@@ -138,7 +138,8 @@ def applies(element: Element, law: Law, measure: Measure = Measure.GREEN, curved
 
 
 def pays(element: Element, quadrature: tuple[int, ...] | None = None) -> bool:
-    """Whether ``auto`` pre-integrates the tangent: where the Gauss rule is large (the measured crossover)."""
+    """Whether ``auto`` pre-integrates the tangent: where the Gauss rule is large (the crossover
+    of ``benchmarks/bench_preintegration.py``)."""
     return int(np.prod(quadrature or element.quadrature)) >= AUTO_MIN_POINTS
 
 

@@ -56,20 +56,21 @@ class Model:
         loads: loads (:class:`~ancf_casadi.model.loads.Load`), all scaled by the load factor; a load's ``param``
             names a model parameter (a symbolic input of the Functions, default value 1).
         threads: evaluate the element kernels on this many threads (worth it for large elements such as
-            ``shen``: about 1.9x on 2 cores; the small planar kernels are faster serial).
+            ``shen``; the small planar kernels run serial, where a thread costs more than an element).
         compiled: compile the element kernel (energy, gradient, Hessian of one element) to C and map the
             library over the mesh (:mod:`ancf_casadi.kernels.compiled`: cached on disk, the interpreted kernel as
-            fallback); 6-7x faster assembled tangents at 1000 elements, a compile of 4-20 s once per
-            machine for the planar elements (``shen`` is not worth it); a curved or turned reference
-            runs the interpreted kernel.  The dynamics then also compiles
-            the whole Newton step of the alpha family and BDF2 (sparse QR), once per mesh.  None: interpreted.
+            fallback; ``benchmarks/bench_compiled.py`` measures the gain and the compile, paid once per machine for
+            the planar elements; ``shen``'s Gauss-point Hessian is too large to compile); a curved or turned
+            reference runs the interpreted kernel.  The dynamics then also compiles the whole Newton step of the
+            alpha family and BDF2 (sparse QR), once per mesh.  None: interpreted.
         inertias: rigid bodies attached to nodes (:class:`~ancf_casadi.model.hub.HubInertia`), added to ``mass``.
         integration: how the element kernel integrates (:class:`~ancf_casadi.kernels.preintegration.Integration`):
             ``"gauss"`` at the element's Gauss points; ``"preintegrated"`` energy, gradient and Hessian as a
             quartic form integrated once (the continuum St. Venant–Kirchhoff elements only; a curved
             reference keeps the Gauss kernel); ``"preintegrated_tangent"`` only the Hessian so; ``"auto"``
-            (default) the latter for the spatial continuum elements (``shen``, ``ne3d``, ``omsh3d``: their
-            Hessian 6-12x faster), Gauss elsewhere.  The results agree to round-off.
+            (default) the latter for the spatial continuum elements (``shen``, ``ne3d``, ``omsh3d``: their large
+            Gauss rules make the closed-form Hessian the smaller graph, see ``benchmarks/bench_preintegration.py``),
+            Gauss elsewhere.  The results agree to round-off.
     """
 
     beam: Beam | Structure

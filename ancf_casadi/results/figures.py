@@ -197,8 +197,8 @@ def animate(
     (:func:`ancf_casadi.results.pictures.frame_indices` samples).
 
     Rendered by matplotlib with blitting (the axes drawn once, the centreline per frame) and written by
-    pillow, several times faster than ``PillowWriter``, which redraws the whole figure for every frame
-    (``benchmarks/bench_pictures.py``)."""
+    pillow, rather than by ``PillowWriter``, which redraws the whole figure for every frame
+    (``benchmarks/bench_pictures.py`` measures both)."""
     from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()

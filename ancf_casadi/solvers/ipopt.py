@@ -153,9 +153,9 @@ class PreparedIpopt:
         self.d, self.s = d, s
         self.floor = roundoff_floor(model)
         self.tol = max(options.tol, options.roundoff * self.floor)
-        # the polish: LDL^T for the symmetric tangent of conservative loads, as Newton (the sparse LU, with its
-        # pivoting and symbolic analysis each call, was a quarter of IPOPT's solve at 10^4 cable elements); the
-        # LU where the loads are not conservative, and where LDL^T fails
+        # the polish: LDL^T for the symmetric tangent of conservative loads, as Newton (the sparse LU pivots and
+        # repeats its symbolic analysis at each call, see benchmarks/bench_ipopt.py); the LU where the loads are
+        # not conservative, and where LDL^T fails
         self.step = step_function(model, "ldl") if model.conservative else f.newton_step
         z = ca.MX.sym("z", model.n_free)
         p = ca.MX.sym("p", 4)  # [lam, E, nu, k_s]
@@ -185,8 +185,8 @@ class PreparedIpopt:
             # IPOPT's residual ratio |K dx - b| / (|dx| + |b|) of a solve is not relative to |K|: the round-off of
             # the scaled tangent puts it up to the floor (1e-6 at 1000 cable elements, 1e-3 at 10^4); below that
             # the refinement "fails", IPOPT raises MUMPS' pivot tolerance and solves again, above 1e-5 it takes
-            # the tangent for singular and regularises it (slower convergence).  At 10^4 elements a solve took
-            # 2.29 s -> 1.73 s interpreted, 1.38 s -> 0.65 s compiled (benchmarks/bench_ipopt.py)
+            # the tangent for singular and regularises it (more iterations).  Hence both bounds are raised to
+            # the floor (benchmarks/bench_ipopt.py measures the effect)
             "ipopt.residual_ratio_max": max(IPOPT_LINEAR_SOLVE_DEFAULTS["residual_ratio_max"], self.floor),
             "ipopt.residual_ratio_singular": max(
                 IPOPT_LINEAR_SOLVE_DEFAULTS["residual_ratio_singular"], SINGULAR_FLOOR * self.floor

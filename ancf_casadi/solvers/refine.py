@@ -16,7 +16,8 @@ smooth ``v`` does not cancel to the tiny smooth-mode force), until the precondit
 the step's error, is below :data:`SWEEP_TOL` of the step.  Plain refinement (``dx += M^-1 (-R - K dx)``)
 is not enough: at 10^5 elements ``I - M^-1 K`` has eigenvalues beyond 1 and it diverges; GMRES corrects those
 few directions.  The Hessians are the model's own kernel in double (``hessian_precision="double"``, measured
-enough at 10^5 elements) or the independent evaluation in longdouble (``"extended"``, 10x slower).
+enough at 10^5 elements) or the independent evaluation in longdouble (``"extended"``, slower: it is written
+out in numpy, not compiled; see ``benchmarks/bench_precision.py``).
 
 It applies where the extended-precision Hessians make the whole tangent
 (:func:`ancf_casadi.diagnostics.extended.covers`: the planar ``cable`` on the straight reference with the Green
@@ -68,8 +69,8 @@ class RefinedStep:
         f = m.functions
         from ancf_casadi.kernels.compiled import FastCall
 
-        # through casadi's buffers: a DM conversion costs about 0.1 us per value (at 10^5 elements 40 ms for a
-        # vector, 140 ms for the tangent), more than the LDL^T solve it feeds
+        # through casadi's buffers: a DM conversion per call copies every value, which on long meshes costs
+        # more than the LDL^T solve it feeds (benchmarks/bench_static_scaling.py)
         self._residual, self._tangent = FastCall(f.residual), FastCall(f.tangent)
         K, b = ca.MX.sym("K", f.tangent.sparsity_out(0)), ca.MX.sym("b", m.n_free)
         self._solve = FastCall(ca.Function("refine_ldl", [K, b], [ca.solve(K, b, "ldl")]))
@@ -150,8 +151,8 @@ class RefinedStep:
         return out[self.free]
 
     def __call__(self, x, lam, mat, t, p) -> tuple[np.ndarray, np.ndarray]:
-        # one BLAS thread: the Krylov vectors' dot products woke a second thread that spun beside the work
-        # (10^5 elements: 12.3 s of CPU for 8.5 s wall, 8.6 s for the same wall single-threaded)
+        # one BLAS thread: the Krylov vectors' dot products are too small for a second thread, which would only
+        # spin beside the work (benchmarks/bench_static_scaling.py)
         with single_threaded():
             return self._step(x, lam, mat, t, p)
 
@@ -159,7 +160,7 @@ class RefinedStep:
         r = self._residual(x, lam, mat, t, p)[0].copy()
         knz = self._tangent(x, lam, mat, t, p)[0]  # the solve's input buffer: every solve reads it in place
 
-        def solve(b) -> np.ndarray:  # LDL^T of K (casadi's: refactorised per call, 25 ms at 10^5 elements)
+        def solve(b) -> np.ndarray:  # LDL^T of K (casadi's, which refactorises at every call)
             return self._solve(knz, np.asarray(b, dtype=float))[0].copy()
 
         hess = self._hessians_near(x, mat)

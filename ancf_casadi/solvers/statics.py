@@ -53,10 +53,10 @@ class Newton:
     10^4 ``cable`` elements end on the tip of 10^3 elements to 1e-10).
 
     ``linear_solver``: ``"ldl"`` (sparse LDL^T, no pivoting: for the symmetric tangent of conservative loads;
-    about 5x faster than ``"csparse"`` at 1000 ``cable`` elements and accurate to 5 x 10^4 of them, where the LU's
-    pivoting leaves a step of noise beyond 10^4), ``"csparse"`` (sparse LU), ``"qr"``; ``"auto"`` is ``"ldl"``
-    for conservative loads and ``"csparse"`` otherwise.  A solve on ``"ldl"`` that fails is repeated on
-    ``"csparse"`` (an indefinite tangent, e.g. past a limit point).
+    it exploits the symmetry and skips the LU's pivoting, see ``benchmarks/bench_static_scaling.py``; accurate
+    to 5 x 10^4 ``cable`` elements, where the LU's pivoting leaves a step of noise beyond 10^4), ``"csparse"``
+    (sparse LU), ``"qr"``; ``"auto"`` is ``"ldl"`` for conservative loads and ``"csparse"`` otherwise.  A solve
+    on ``"ldl"`` that fails is repeated on ``"csparse"`` (an indefinite tangent, e.g. past a limit point).
     """
 
     tol: float = 1e-10

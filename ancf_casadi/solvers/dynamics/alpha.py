@@ -57,7 +57,7 @@ class AlphaStepper:
         self.system = system
         self.coefficients = coefficients
         # conservative loads: a symmetric step Jacobian, factorised by casadi's sparse LDL^T where the step is
-        # compiled (QR otherwise: 1.7 against 0.57 ms a solve at 4002 unknowns, benchmarks/README.md)
+        # compiled, which exploits the symmetry; QR otherwise (benchmarks/bench_dyn_scaling.py compares them)
         linsol = "ldl" if system.model.conservative else COMPILED_LINSOL
         self.functions = NewtonFunctions("alpha_step", *step_graph(system), system.step_compile, linsol)
         self.function = self.functions.function

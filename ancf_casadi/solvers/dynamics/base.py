@@ -129,8 +129,9 @@ class NewtonFunctions:
     def residual_function(self) -> ca.Function:
         """The residual Function for graphs that differentiate it (rootfinders, optimal control): the
         interpreted one, compiled or not.  The compiled library ships no derivatives, and wrapped with the
-        interpreted derivatives (:func:`~ancf_casadi.kernels.compiled.with_derivatives`) an optimal control's exact
-        Hessians ran 40x slower than on the interpreted residual (the full Jacobian w.r.t. every input)."""
+        interpreted derivatives (:func:`~ancf_casadi.kernels.compiled.with_derivatives`) every derivative goes
+        through the full Jacobian w.r.t. every input, which an optimal control's exact Hessians pay at every
+        directional derivative."""
         return self._interpreted_residual
 
     def set_all(self, *args) -> None:
@@ -200,7 +201,8 @@ class Newton:
             for it in range(1, self.max_iter + 1):
                 fns.full.set(0, z)
                 dz = fns.full()[1]
-                size = float(abs(dz / scale).max(initial=0.0))  # nan or inf for a non-finite dz (the method: 2x faster)
+                # nan or inf for a non-finite dz (the ndarray method, without np.max's dispatch)
+                size = float(abs(dz / scale).max(initial=0.0))
                 if jump and it == 1 and not size < jump:
                     z[...] = fallback
                     self._safe_left = SAFE_STEPS

@@ -27,7 +27,7 @@ from ancf_casadi.status import Status
 if TYPE_CHECKING:
     from ancf_casadi.solvers.dynamics.system import System
 
-CHUNK_STEPS = 50  # steps of one compiled call: a few microseconds of Python per chunk, a small library
+CHUNK_STEPS = 50  # steps of one compiled call: the Python between chunks is shared by many steps; a small library
 
 
 def plan(system: System, adaptive, time_loop: str) -> str:

@@ -65,8 +65,8 @@ class System:
             self._C_np: np.ndarray | None = np.array(ca.densify(self.C))
         else:
             self.C, self._C_np = None, None
-        # M_ff a = b by casadi's sparse LDL^T (M_ff is banded: linear in the size; a dense Cholesky and two
-        # general dense solves were O(n^3): seconds for the initial acceleration of 1000 cable elements)
+        # M_ff a = b by casadi's sparse LDL^T: M_ff is symmetric and banded, so the factorisation is linear in
+        # the size, where a dense factorisation would be O(n^3)
         b = ca.MX.sym("b", self.n)
         self._mass_solve = NumericFunction(ca.Function("mass_solve", [b], [ca.solve(ca.MX(self.M_ff), b, "ldl")]))
         self._static_support = None if model.moving_supports else model.prescribed_motion(0.0)
