@@ -3,7 +3,7 @@
 With ``H = sum_a u_a grad(s_a)^T`` (``u_a`` the nodal vector of shape function ``a``) the Green strain
 ``(H + H^T + H^T H) / 2`` is linear in ``u`` plus linear in the distinct Gram products ``g_ab = u_a . u_b``,
 so the element energy is a quadratic form in ``z = [u; g(u)]`` whose matrix is integrated once per element
-type (as Chrono's pre-integrated ANCF elements do); forces and tangents no longer cost a sum over the Gauss
+type (as Chrono's pre-integrated ANCF elements do); forces and tangents then need no sum over the Gauss
 points (125 for the spatial 5x5x5 rules).
 
 Geometry and material stay symbolic inputs, as in :mod:`ancf_casadi.kernels.kernel`:
