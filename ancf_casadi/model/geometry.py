@@ -6,8 +6,8 @@ tangent ``t`` (= dr0/ds), the curvature vector ``k = dt/ds`` and the section dir
 ``r0(s) + Y d2(s) + Z d3(s)`` in the reference, which fixes every element's nodal reference coordinates
 (``r``, ``r_X = t``, ``r_Y = d2``, ``r_Z = d3``, ``r_XX = k``, second section gradients 0).
 
-* :class:`Straight` — ``Straight(origin, direction)``; the default ``Straight()`` (origin 0, along X) is
-  the straight beam along X, whose kernels are the element's plain kernels, bit for bit.
+* :class:`Straight` — ``Straight(origin, direction)``; the default ``Straight()`` (origin 0, along X)
+  gives the kernels no reference data: they are the element's plain kernels, bit for bit.
 * :class:`Arc` — ``Arc(radius, angle, origin, tangent, normal)``: a circular arc of ``angle`` radians that
   starts at ``origin`` tangent to ``tangent`` and curves towards ``normal`` (planar or in space; its
   length is ``radius * angle``).  ``d2`` is the in-plane normal (towards the centre), ``d3 = tangent x

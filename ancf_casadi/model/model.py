@@ -56,7 +56,7 @@ class Model:
         loads: loads (:class:`~ancf_casadi.model.loads.Load`), all scaled by the load factor; a load's ``param``
             names a model parameter (a symbolic input of the Functions, default value 1).
         threads: evaluate the element kernels on this many threads (worth it for large elements such as
-            ``shen``; the small planar kernels run serial, where a thread costs more than an element).
+            ``shen``; the small planar kernels are best run serial: a thread costs more than their work).
         compiled: compile the element kernel (energy, gradient, Hessian of one element) to C and map the
             library over the mesh (:mod:`ancf_casadi.kernels.compiled`: cached on disk, the interpreted kernel as
             fallback; ``benchmarks/bench_compiled.py`` measures the gain and the compile, paid once per machine for
