@@ -30,14 +30,15 @@ MATERIAL_PARAMS = ("E", "nu", "lam")
 @dataclass(frozen=True)
 class IpoptOptions:
     """IPOPT settings of the inverse problems (exact Hessian of the Lagrangian).  ``expand`` trades build
-    time for evaluation time: expanded, a 10-element planar problem builds in about 1.5 s and evaluates its
-    Hessian in 2 ms (35x faster than unexpanded); spatial elements take tens of seconds to expand."""
+    time for evaluation time: the NLP expanded to SX evaluates its Hessian as one flat scalar graph instead
+    of through the MX calls of the model's Functions, at the price of an expansion whose cost grows with the
+    element's graph (large for the spatial elements)."""
 
     tol: float = 1e-10
     max_iter: int = 200
     print_level: int = 0
     linear_solver: str = "mumps"
-    expand: bool = True  # expand the NLP to SX: slower to build, much faster Hessians
+    expand: bool = True  # expand the NLP to SX (see the class docstring)
 
     def __post_init__(self) -> None:
         if not (self.tol > 0):
