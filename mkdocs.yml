@@ -53,6 +53,7 @@ nav:
   - Gallery: gallery.md
   - Studies: studies.md
   - The paper's unstated settings: paper-settings.md
+  - Architecture: architecture.md
   - Reference:
       - Registries: reference/registries.md
       - Models: reference/model.md
