@@ -17,18 +17,27 @@ names its key (``member[1].arc.radius``).
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 from ancf_casadi.app.scene_tables import SceneError, check_table, under
-from ancf_casadi.model.geometry import Arc, Curve, Geometry, Straight
+from ancf_casadi.model.dofs import DofMap
+from ancf_casadi.model.geometry import Arc, Curve, Geometry, GeometryWarning, Straight, check_planar
 from ancf_casadi.model.mesh import Beam
-from ancf_casadi.model.structure import Joint, Member, Structure
+from ancf_casadi.model.structure import Joint, Member, Structure, joint_map
 
 BEAM_KEYS = {"element", "length", "height", "width", "elements"}
 GEOMETRY_KEYS = {"start", "direction", "normal", "arc", "curve"}
 ARC_KEYS = {"radius", "angle", "degrees", "tangent", "normal"}
 CURVE_KEYS = {"points", "tangents", "normals"}
 JOINT_KEYS = {"kind", "a", "b", "at_a", "at_b"}
+# the scene key of each parameter that can take a geometry out of the X–Y plane, by the geometry's key
+PLANAR_KEYS = {
+    "curve": {"points": "curve.points", "tangents": "curve.tangents"},
+    "arc": {"origin": "start", "tangent": "arc.tangent", "normal": "arc.normal"},
+    "direction": {"origin": "start"},
+    "start": {"origin": "start"},
+}
 
 
 def geometry(d: dict, where: str) -> Geometry | None:
@@ -57,10 +66,15 @@ def geometry(d: dict, where: str) -> Geometry | None:
     if "curve" in d:
         c = check_table(d["curve"], f"{where}.curve", CURVE_KEYS, {"points"})
         try:
-            return Curve(_tuples(c["points"]), _tuples(c.get("tangents")), _tuples(c.get("normals")))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", GeometryWarning)
+                curve = Curve(_tuples(c["points"]), _tuples(c.get("tangents")), _tuples(c.get("normals")))
         except ValueError as exc:
             key = str(exc).partition(":")[0].split("[")[0]
             raise under(f"{where}.curve", exc, {str(exc).partition(":")[0]: key}) from None
+        for w in caught:  # said at the scene's key
+            warnings.warn(f"{where}.curve.{w.message}", w.category, stacklevel=2)
+        return curve
     if not ({"start", "direction", "normal"} & set(d)):
         return None
     try:
@@ -91,6 +105,11 @@ def beam(data, where: str = "beam", defaults: dict | None = None) -> Beam:
         length: Any = d.get("length")  # None: the geometry's length
         return Beam(d["element"], length, d["height"], d["width"], d["elements"], geom)
     except ValueError as exc:
+        if str(exc).startswith("geometry:") and geom is not None:
+            try:
+                check_planar(geom)
+            except ValueError as inner:  # the geometry key that leaves the plane
+                raise under(where, inner, PLANAR_KEYS[key]) from None
         raise under(where, exc, {"n_elements": "elements", "geometry": key}) from None
 
 
@@ -134,6 +153,7 @@ def structure(members, joints) -> Structure:
     for i in range(len(made)):  # joint by joint, so that an error names its joint
         try:
             result = Structure(tuple(built), tuple(made[: i + 1]))
+            joint_map(result, DofMap(result))  # type: ignore[arg-type]  # a Structure numbers like a Beam
         except ValueError as exc:
-            raise under(f"joint[{i}]", exc, {}) from None
+            raise under(f"joint[{i}]", exc, {"joints": "kind"}) from None
     return result

@@ -14,6 +14,7 @@ from ancf_casadi.model.geometry import (
     Geometry,
     Straight,
     check_geometry,
+    check_planar,
     planar_station,
     positive,
     reference_value,
@@ -89,7 +90,10 @@ class Beam:
             raise ValueError(f"n_elements: a Curve of {len(g.points)} points has {g.n_elements} elements")
         el = get_element(self.element)
         if el.dim == 2:
-            planar_station(g.station(0.0))  # raises, naming geometry, if out of the X–Y plane
+            try:
+                check_planar(g)
+            except ValueError as exc:  # the geometry's parameter, said as the Beam's
+                raise ValueError(f"geometry: {str(exc).partition(': ')[2]}") from None
 
     @property
     def plain(self) -> bool:

@@ -130,6 +130,7 @@ class Structure:
                     f"at_b: member {j.b!r} at {j.at_b!r} lies {gap:.3g} m from member {j.a!r} at {j.at_a!r}; "
                     "joined nodes must coincide"
                 )
+        _check_topology(self, joints)
 
     # ---- the members -------------------------------------------------------------------------------
     def member_index(self, name: str) -> int:
@@ -204,6 +205,35 @@ class Structure:
         raise ValueError(f"member: {what} = {x!r} needs a member in a structure of {len(self.members)} members")
 
     locate = node_at
+
+
+def _check_topology(structure: Structure, joints: tuple[Joint, ...]) -> None:
+    """Refuse, naming the joint by its number, a node joined twice as ``b`` (its coordinates would be
+    eliminated twice) and a joint between nodes the earlier joints already join (a loop)."""
+    as_b: dict[tuple[str, int], int] = {}
+    parent: dict[tuple[str, int], tuple[str, int]] = {}
+
+    def root(x: tuple[str, int]) -> tuple[str, int]:
+        while parent.get(x, x) != x:
+            x = parent[x]
+        return x
+
+    for k, j in enumerate(joints):
+        na = _end(structure.member(j.a).beam, j.at_a, "at_a")
+        nb = _end(structure.member(j.b).beam, j.at_b, "at_b")
+        a, b = (j.a, na), (j.b, nb)
+        if b in as_b:
+            raise ValueError(
+                f"b: joint {k} joins member {j.b!r} at {j.at_b!r} as 'b', as joint {as_b[b]} does; "
+                "a node is 'b' of one joint at most (make it 'a' of the other)"
+            )
+        if root(a) == root(b):
+            raise ValueError(
+                f"b: joint {k} joins member {j.a!r} at {j.at_a!r} and member {j.b!r} at {j.at_b!r}, which the "
+                "earlier joints join already (a loop of joints); leave it out"
+            )
+        as_b[b] = k
+        parent[root(b)] = root(a)
 
 
 def _node_operators(dofs, node: int) -> np.ndarray:

@@ -143,7 +143,7 @@ def _edit(text: str, old: str, new: str) -> dict:
         (ARCH, "degrees = 180", "degrees = 400", "beam.arc.degrees"),
         (ARCH, "degrees = 180, ", "", "beam.arc.angle"),
         (ARCH, "normal = [1.0, 0.0]", "normal = [0.0, 1.0]", "beam.arc.normal"),
-        (ARCH, "normal = [1.0, 0.0]", "normal = [0.0, 0.0, 1.0]", "beam.arc"),
+        (ARCH, "normal = [1.0, 0.0]", "normal = [0.0, 0.0, 1.0]", "beam.arc.normal"),
         (ARCH, "elements = 8\n", "elements = 8\nlength = 2.0\n", "beam.length"),
         (ARCH, "elements = 8\n", "elements = 8\ndirection = [1.0, 0.0]\n", "beam.arc"),
         (ARCH, "at = 1.5707963267948966", "at = 4.0", "load[0].at"),

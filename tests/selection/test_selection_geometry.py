@@ -78,7 +78,7 @@ def test_hub_inertias_supports_and_options_carry_over():
 
 
 def test_a_curve_and_a_structure_are_refused_by_name():
-    points = [(0.1 * k, 0.02 * k**2, 0.0) for k in range(6)]
+    points = [(math.sin(0.1 * k), 1.0 - math.cos(0.1 * k), 0.0) for k in range(6)]  # equally spaced on a circle
     beam = ac.Beam("ne", None, 0.01, 0.01, 5, ac.Curve(points))
     curve = ac.Model(beam, PLANAR, [ac.Clamp(0.0)], [ac.PointForce(beam.length, (0.0, -1.0))])
     with pytest.raises(ValueError, match=r"^geometry: a Curve's points are its mesh"):
