@@ -61,8 +61,9 @@ def geometry(d: dict, where: str) -> Geometry | None:
         try:
             return Arc(a["radius"], angle, start, a.get("tangent", (1.0, 0.0, 0.0)), a.get("normal", (0.0, 1.0, 0.0)))
         except ValueError as exc:
-            keys = {"origin": "start", "angle": "degrees" if "degrees" in a else "angle"}
-            raise under(f"{where}.arc", exc, keys) from None
+            if str(exc).startswith("origin:"):  # start is a key of the beam's table, not of the arc's
+                raise under(where, exc, {"origin": "start"}) from None
+            raise under(f"{where}.arc", exc, {"angle": "degrees" if "degrees" in a else "angle"}) from None
     if "curve" in d:
         c = check_table(d["curve"], f"{where}.curve", CURVE_KEYS, {"points"})
         try:

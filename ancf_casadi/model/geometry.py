@@ -208,6 +208,8 @@ class Curve:
     normals: tuple | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        if isinstance(self.points, (str, bytes, dict)):
+            raise ValueError(f"points: must be a list of at least 2 points, got {self.points!r}")
         try:
             n = len(self.points)
         except TypeError:
@@ -234,9 +236,7 @@ class Curve:
                 if turn >= CHORD_TURN_LIMIT_DEG:
                     raise ValueError(f"points: the curve turns back at point {i} (its chords {turn:.3g} degrees apart)")
         else:
-            if len(self.tangents) != n:
-                raise ValueError(f"tangents: needs one per point ({n}), got {len(self.tangents)}")
-            T = np.array([vector3(f"tangents[{i}]", t) for i, t in enumerate(self.tangents)])
+            T = np.array([vector3(f"tangents[{i}]", t) for i, t in enumerate(_per_point("tangents", self.tangents, n))])
         T = np.array([_unit(f"tangents[{i}]", t) for i, t in enumerate(T)])
         _check_turns(chords / lengths[:, None], T, "tangents" if self.tangents is not None else "points")
         if self.normals is None:
@@ -245,9 +245,7 @@ class Curve:
                 d = _transport(D2[-1], T[i - 1], T[i])
                 D2.append(_normal_to("normals", T[i], d))
         else:
-            if len(self.normals) != n:
-                raise ValueError(f"normals: needs one per point ({n}), got {len(self.normals)}")
-            D2 = [_normal_to(f"normals[{i}]", T[i], d) for i, d in enumerate(self.normals)]
+            D2 = [_normal_to(f"normals[{i}]", T[i], d) for i, d in enumerate(_per_point("normals", self.normals, n))]
         object.__setattr__(self, "points", tuple(map(tuple, P)))
         object.__setattr__(self, "tangents", tuple(map(tuple, T)))
         object.__setattr__(self, "normals", tuple(map(tuple, D2)))
@@ -287,6 +285,15 @@ class Curve:
         assert self.tangents is not None and self.normals is not None  # filled in __post_init__
         t, d2 = np.array(self.tangents[k]), np.array(self.normals[k])
         return Station(np.array(self.points[k]), t, self._curvatures()[k], d2, np.cross(t, d2))
+
+
+def _per_point(name: str, value, n: int) -> list:
+    """``value`` as a list of one vector per point (a ValueError naming ``name`` otherwise)."""
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__len__"):
+        raise ValueError(f"{name}: must be a list of one vector per point ({n}), got {value!r}")
+    if len(value) != n:
+        raise ValueError(f"{name}: needs one per point ({n}), got {len(value)}")
+    return list(value)
 
 
 def _check_spacing(lengths: np.ndarray) -> None:

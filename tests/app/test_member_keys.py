@@ -8,7 +8,7 @@ import tomllib
 import warnings
 
 import pytest
-from test_fuzz import BASE_FRAME, BASE_STATIC, run_in_process
+from test_fuzz import BASE_ARC, BASE_FRAME, BASE_STATIC, run_in_process
 
 from ancf_casadi.app.scene import SceneError, scene_from_dict
 from ancf_casadi.model.geometry import GeometryWarning
@@ -90,3 +90,20 @@ def test_rtol_on_a_member_scene_is_refused_as_a_structure(tmp_path):
     assert "has no members" not in stderr
     assert "a Structure of members is not supported" in stderr, stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_start_of_an_arc_names_the_beam_key():
+    # start is a key of [beam]; it was reported as beam.arc.start
+    d = tomllib.loads(BASE_ARC)
+    d["beam"]["start"] = [1.0]
+    _refused(d, "beam.start")
+
+
+@pytest.mark.parametrize("value", [-1, 2.5, "abc", {"a": 1}])
+def test_tangents_that_are_not_a_list_name_the_key(value):
+    # -1 ended in a TypeError ("object of type 'int' has no len()")
+    d = copy.deepcopy(STATIC)
+    del d["beam"]["length"]
+    d["beam"]["curve"] = {"points": [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]], "tangents": value}
+    d["beam"]["elements"] = 2
+    _refused(d, "beam.curve.tangents")
