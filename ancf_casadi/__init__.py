@@ -29,7 +29,7 @@ from ancf_casadi.model.constraints import (
     Symmetry,
 )
 from ancf_casadi.model.context import AssemblyContext
-from ancf_casadi.model.geometry import Arc, Curve, Straight
+from ancf_casadi.model.geometry import Arc, Curve, GeometryWarning, Straight
 from ancf_casadi.model.hub import HubInertia
 from ancf_casadi.model.loads import (
     LOADS,
@@ -121,6 +121,7 @@ __all__ = [
     "element_kernel",
     "Arc",
     "Curve",
+    "GeometryWarning",
     "Straight",
     "Joint",
     "Member",
