@@ -22,7 +22,7 @@ from typing import Any
 
 from ancf_casadi.app.scene_tables import SceneError, check_table, under
 from ancf_casadi.model.dofs import DofMap
-from ancf_casadi.model.geometry import Arc, Curve, Geometry, GeometryWarning, Straight, check_planar
+from ancf_casadi.model.geometry import Arc, Curve, Geometry, GeometryWarning, Straight, check_planar, check_section
 from ancf_casadi.model.mesh import Beam
 from ancf_casadi.model.structure import Joint, Member, Structure, joint_map
 
@@ -31,10 +31,11 @@ GEOMETRY_KEYS = {"start", "direction", "normal", "arc", "curve"}
 ARC_KEYS = {"radius", "angle", "degrees", "tangent", "normal"}
 CURVE_KEYS = {"points", "tangents", "normals"}
 JOINT_KEYS = {"kind", "a", "b", "at_a", "at_b"}
-# the scene key of each parameter that can take a geometry out of the X–Y plane, by the geometry's key
-PLANAR_KEYS = {
+# the scene key of each parameter a geometry's check may name (out of the X–Y plane, curved too tightly
+# for its section), by the geometry's key
+GEOMETRY_PARAMS = {
     "curve": {"points": "curve.points", "tangents": "curve.tangents"},
-    "arc": {"origin": "start", "tangent": "arc.tangent", "normal": "arc.normal"},
+    "arc": {"origin": "start", "tangent": "arc.tangent", "normal": "arc.normal", "radius": "arc.radius"},
     "direction": {"origin": "start"},
     "start": {"origin": "start"},
 }
@@ -104,14 +105,21 @@ def beam(data, where: str = "beam", defaults: dict | None = None) -> Beam:
     key = next((k for k in ("arc", "curve", "direction", "start") if k in d), "start")
     try:
         length: Any = d.get("length")  # None: the geometry's length
-        return Beam(d["element"], length, d["height"], d["width"], d["elements"], geom)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", GeometryWarning)
+            made = Beam(d["element"], length, d["height"], d["width"], d["elements"], geom)
     except ValueError as exc:
         if str(exc).startswith("geometry:") and geom is not None:
             try:
                 check_planar(geom)
-            except ValueError as inner:  # the geometry key that leaves the plane
-                raise under(where, inner, PLANAR_KEYS[key]) from None
+                check_section(geom, d["height"], d["width"])
+            except ValueError as inner:  # the geometry key at fault
+                raise under(where, inner, GEOMETRY_PARAMS[key]) from None
         raise under(where, exc, {"n_elements": "elements", "geometry": key}) from None
+    for w in caught:  # said at the scene's key
+        param, _, rest = str(w.message).partition(":")
+        warnings.warn(f"{where}.{GEOMETRY_PARAMS[key].get(param, param)}:{rest}", w.category, stacklevel=2)
+    return made
 
 
 def structure(members, joints) -> Structure:

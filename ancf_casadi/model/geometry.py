@@ -351,6 +351,37 @@ def check_planar(g: Straight | Arc | Curve) -> None:
                 raise ValueError(f"{name}: {name}{at} has z = {v[2]:g}; {tail}")
 
 
+# The inner fibre of a curved beam at distance y from the centreline has the length (1 - y k) per unit
+# centreline: at y k = 1 it vanishes (the reference map is singular there), beyond it the section
+# folds.  Refused from SECTION_LIMIT, warned beyond SECTION_WARN (the inner fibre half the centreline's).
+SECTION_LIMIT = 1.0
+SECTION_WARN = 0.5
+
+
+def check_section(g: Straight | Arc | Curve, height: float, width: float) -> None:
+    """Refuse (a ValueError naming ``radius`` or ``points``) a reference curved so tightly that the section
+    overlaps itself, ``(h/2 |k.d2| + w/2 |k.d3|) >= 1`` at a node; warn beyond :data:`SECTION_WARN`."""
+    if isinstance(g, Straight):
+        return
+    if isinstance(g, Arc):
+        worst, key, where = 0.5 * height / g.radius, "radius", f"an arc of radius {g.radius:g} m"
+    else:
+        assert g.normals is not None and g.tangents is not None  # filled in __post_init__
+        K = g._curvatures()
+        D2, D3 = np.array(g.normals), np.cross(np.array(g.tangents), np.array(g.normals))
+        reach = 0.5 * height * np.abs(np.sum(K * D2, axis=1)) + 0.5 * width * np.abs(np.sum(K * D3, axis=1))
+        i = int(np.argmax(reach))
+        worst, key, where = float(reach[i]), "points", f"the curve at point {i}"
+    what = (
+        f"{where} with a section of {height:g} x {width:g} m: its inner fibre is {1 - worst:.3g} times as "
+        "long as the centreline"
+    )
+    if worst >= SECTION_LIMIT:
+        raise ValueError(f"{key}: {what} (the section overlaps itself); curve it less or take a thinner section")
+    if worst > SECTION_WARN:
+        warnings.warn(f"{key}: {what}; a very thick curved beam", GeometryWarning, stacklevel=4)
+
+
 Geometry = Straight | Arc | Curve
 
 

@@ -15,6 +15,7 @@ from ancf_casadi.model.geometry import (
     Straight,
     check_geometry,
     check_planar,
+    check_section,
     planar_station,
     positive,
     reference_value,
@@ -73,6 +74,11 @@ class Beam:
                     f"{name}: {getattr(self, name):g} m against a length of {self.length:g} m is outside the "
                     f"range of a beam ({MIN_ASPECT:g} to {MAX_ASPECT:g} of the length)"
                 )
+        if self.geometry is not None:
+            try:
+                check_section(self.geometry, self.height, self.width)
+            except ValueError as exc:  # the geometry's parameter, said as the Beam's
+                raise ValueError(f"geometry: {str(exc).partition(': ')[2]}") from None
         n = self.n_elements
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"n_elements: must be a positive integer, got {n!r}")

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 import warnings
 
@@ -107,3 +108,14 @@ def test_tangents_that_are_not_a_list_name_the_key(value):
     d["beam"]["curve"] = {"points": [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0]], "tangents": value}
     d["beam"]["elements"] = 2
     _refused(d, "beam.curve.tangents")
+
+
+def test_an_arc_tighter_than_its_section_names_the_radius():
+    d = tomllib.loads(BASE_ARC)
+    d["beam"]["arc"]["radius"] = 0.004
+    d["load"][0]["at"] = 0.004 * math.pi / 3
+    assert "the section overlaps itself" in _refused(d, "beam.arc.radius")
+    d["beam"]["arc"]["radius"] = 0.009
+    d["load"][0]["at"] = 0.009 * math.pi / 3
+    with pytest.warns(GeometryWarning, match=r"^beam\.arc\.radius: an arc of radius 0.009 m"):
+        scene_from_dict(d)

@@ -114,3 +114,21 @@ def test_a_loop_of_joints_is_refused_naming_the_joint():
     with pytest.raises(ValueError, match=r"^b: joint 2 joins member 'c' at 'start' and member 'a' at 'end', which"):
         ac.Structure(_members(), joints)
     ac.Structure(_members(), joints[:2])  # three members at one node, each joined once
+
+
+def test_an_arc_tighter_than_its_section_is_refused_and_a_thick_one_warns():
+    # h = 0.01: the inner fibre (y = h/2) of an arc of radius R has the length 1 - h / (2 R) per unit length
+    with pytest.raises(ValueError, match=r"^geometry: an arc of radius 0.004 m .* inner fibre is -0.25 times"):
+        ac.Beam("ne", None, 0.01, 0.01, 4, Arc(0.004, 1.0))
+    with pytest.warns(GeometryWarning, match=r"^radius: an arc of radius 0.009 m .* inner fibre is 0.444 times"):
+        ac.Beam("ne", None, 0.01, 0.01, 4, Arc(0.009, 1.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ac.Beam("ne", None, 0.01, 0.01, 4, Arc(0.05, 1.0))  # R = 5 h: 0.9
+
+
+def test_a_curve_tighter_than_its_section_names_its_point():
+    arc = Arc(0.004, 1.0)  # the points of the arc above: the curvature of the Hermite interpolant at a node
+    points = [arc.station(s).position for s in np.linspace(0.0, arc.length, 5)]
+    with pytest.raises(ValueError, match=r"^geometry: the curve at point \d with a section of 0.01 x 0.01 m"):
+        ac.Beam("ne", None, 0.01, 0.01, 4, Curve(points))
