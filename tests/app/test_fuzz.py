@@ -181,7 +181,7 @@ def _mutate(data: dict, rng: random.Random) -> tuple[dict, str]:
     return data, f"{name}.{key} = {value!r}"
 
 
-def _dump(data: dict) -> str:
+def dump_scene(data: dict) -> str:
     """A minimal TOML writer for the scene subset (tables, arrays of tables, scalars, arrays)."""
 
     def scalar(v) -> str:
@@ -221,7 +221,7 @@ def _cases(n: int, seed: int = 20261214, bases: dict | None = None):
     for i in range(n):
         kind = rng.choice(sorted(bases))
         data, what = _mutate(tomllib.loads(bases[kind]), rng)
-        out.append(pytest.param(kind, _dump(data), id=f"{i:02d}-{kind}-{what}"))
+        out.append(pytest.param(kind, dump_scene(data), id=f"{i:02d}-{kind}-{what}"))
     return out
 
 

@@ -10,13 +10,24 @@ Drawn by ``hypothesis`` with a fixed seed (``derandomize``), so a failure is rep
 from __future__ import annotations
 
 import copy
+import json
 import math
 import tomllib
 import warnings
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_fuzz import BAD_VALUES, BASE_ARC, BASE_DYNAMIC, BASE_FRAME, BASE_STATIC, UNKNOWN_KEYS
+from test_fuzz import (
+    BAD_VALUES,
+    BASE_ARC,
+    BASE_DYNAMIC,
+    BASE_FRAME,
+    BASE_STATIC,
+    UNKNOWN_KEYS,
+    check_outcome,
+    dump_scene,
+    run_in_process,
+)
 
 from ancf_casadi.app.scene import SceneError, scene_from_dict
 
@@ -137,3 +148,47 @@ def test_the_bases_build_without_a_warning():
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             scene_from_dict(copy.deepcopy(base))
+
+
+@st.composite
+def variations(draw) -> tuple[str, dict, str]:
+    """A legal but unusual geometry or history (the load kept at the end): it solves, warns or is refused."""
+    base = draw(st.sampled_from(["arc", "curve", "history"]))
+    data = copy.deepcopy(BASES[base])
+    beam, load = data["beam"], data["load"][0]
+    if base == "arc":
+        arc = beam["arc"]
+        arc["radius"] = draw(st.floats(0.004, 5.0))
+        arc["degrees"] = draw(st.floats(1.0, 360.0))
+        load["at"] = arc["radius"] * math.radians(arc["degrees"])
+        return base, data, "beam.arc"
+    if base == "curve":
+        y = draw(st.floats(-0.6, 0.6))
+        x = draw(st.floats(0.05, 0.95))
+        beam["curve"] = {"points": [[0.0, 0.0], [x, y], [1.0, 0.0]]}
+        load["at"] = math.hypot(x, y) + math.hypot(1.0 - x, y)
+        return base, data, "beam.curve"
+    times = sorted(draw(st.lists(st.floats(0.0, 0.004), min_size=1, max_size=4)))
+    load["history"] = [[t, [0.0, draw(st.floats(-1e3, 1e3))]] for t in times]
+    return base, data, "load[0].history"
+
+
+@settings(max_examples=8, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(variations())
+def test_an_unusual_geometry_scene_solves_to_a_promised_outcome(tmp_path_factory, case):
+    """Through the command line: a one-line refusal naming the key (exit 2), a failure with its status
+    (exit 1) or a result (exit 0) whose warnings name the doubtful key; each within the fuzzer's time limit."""
+    base, data, path = case
+    folder = tmp_path_factory.mktemp(base)
+    scene = folder / "scene.toml"
+    scene.write_text(dump_scene(data))
+    out = folder / "out"
+    code, _, stderr = run_in_process(["solve", str(scene), "--out", str(out)])
+    check_outcome(code, stderr, out)
+    if code == 2:
+        assert stderr.removeprefix("ancf-casadi: error: ").startswith((path, "beam.", "load[0].")), stderr
+    else:
+        result = json.loads((out / "result.json").read_text())
+        for w in result["warnings"]:
+            if "GeometryWarning" in w or "chord" in w or "fibre" in w:
+                assert w.startswith(path), w
