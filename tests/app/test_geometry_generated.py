@@ -139,7 +139,7 @@ def test_a_generated_history_builds_or_is_refused_at_its_key(points):
         assert str(exc).startswith("load[0].history"), str(exc)
     else:
         times = [t for t, _ in points]
-        assert len(times) >= 1 and all(math.isfinite(t) for t in times)
+        assert times and all(b > a for a, b in zip(times, times[1:], strict=False)), times  # accepted: increasing
 
 
 def test_the_bases_build_without_a_warning():
