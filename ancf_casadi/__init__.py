@@ -29,7 +29,7 @@ from ancf_casadi.model.constraints import (
     Symmetry,
 )
 from ancf_casadi.model.context import AssemblyContext
-from ancf_casadi.model.geometry import Arc, Curve, GeometryWarning, Straight
+from ancf_casadi.model.geometry import Arc, Curve, Straight
 from ancf_casadi.model.hub import HubInertia
 from ancf_casadi.model.loads import (
     LOADS,
@@ -43,6 +43,7 @@ from ancf_casadi.model.loads import (
     PointMoment,
 )
 from ancf_casadi.model.mesh import Beam
+from ancf_casadi.model.reference_checks import GeometryWarning
 from ancf_casadi.model.structure import Joint, Member, Structure
 from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.selection.models import choose_model

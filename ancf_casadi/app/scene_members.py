@@ -22,8 +22,9 @@ from typing import Any
 
 from ancf_casadi.app.scene_tables import SceneError, check_table, under
 from ancf_casadi.model.dofs import DofMap
-from ancf_casadi.model.geometry import Arc, Curve, Geometry, GeometryWarning, Straight, check_planar, check_section
+from ancf_casadi.model.geometry import Arc, Curve, Geometry, Straight, check_planar, check_section
 from ancf_casadi.model.mesh import Beam
+from ancf_casadi.model.reference_checks import GeometryWarning
 from ancf_casadi.model.structure import Joint, Member, Structure, joint_map
 
 BEAM_KEYS = {"element", "length", "height", "width", "elements"}

@@ -28,23 +28,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-
-class GeometryWarning(UserWarning):
-    """A reference that is legal but suspicious (points unevenly spaced, tangents far from the chords)."""
-
-
-# A Curve counts its nodes as equally spaced in arclength.  Largest / smallest chord of a straight
-# 4-element cable cantilever under a tip force: 1.1 -> tip deflection 0.2 % low, 1.25 -> 1.3 %,
-# 1.5 -> 5 %, 2 -> 17 %, 4 -> 70 %.  Beyond SPACING_WARN a warning, beyond SPACING_LIMIT a refusal.
-SPACING_WARN = 1.1
-SPACING_LIMIT = 1.5
-# The angle between a tangent and the chord of its segment: a cubic segment of an arc turning by phi has
-# phi / 2.  Beyond TANGENT_WARN_DEG (a segment turning by more than 90 degrees) a warning; at 90 degrees
-# or more the tangent turns back against the chord (a fold) and is refused.
-TANGENT_WARN_DEG = 45.0
-TANGENT_LIMIT_DEG = 90.0
-# Without tangents, points whose chords turn by this much or more at a point fold the curve back.
-CHORD_TURN_LIMIT_DEG = 135.0
+from ancf_casadi.model.reference_checks import (
+    CHORD_TURN_LIMIT_DEG,
+    GeometryWarning,
+    check_spacing,
+    check_turns,
+)
 
 
 class Station(NamedTuple):
@@ -197,11 +186,10 @@ class Curve:
     """A centreline through ``points`` (the mesh nodes, n_elements = len(points) - 1) with unit
     ``tangents`` there (default: the direction of the neighbouring chords).  ``normals`` gives d2 at each
     point (default: :func:`default_normal` at the first, carried along by the smallest rotations).  The
-    length is the sum of the chords and the nodes count as equally spaced in arclength: a spacing whose
-    largest to smallest chord exceeds :data:`SPACING_LIMIT` is refused (it distorts the interpolated
-    reference, and the answer with it), beyond :data:`SPACING_WARN` it warns (:class:`GeometryWarning`).
-    A tangent that turns back against the chord of its segment (a fold) is refused; one more than
-    :data:`TANGENT_WARN_DEG` from it warns."""
+    length is the sum of the chords and the nodes count as equally spaced in arclength, so the points are
+    checked (:mod:`ancf_casadi.model.reference_checks`): a spacing far from uniform is refused, a milder one
+    warns; a tangent that turns back against the chord of its segment (a fold) is refused, one far from
+    it warns."""
 
     points: tuple = field(repr=False)
     tangents: tuple | None = field(default=None, repr=False)
@@ -222,7 +210,7 @@ class Curve:
         if np.any(lengths < 1e-300):
             k = int(np.argmin(lengths))
             raise ValueError(f"points: points {k} and {k + 1} coincide")
-        _check_spacing(lengths)
+        check_spacing(lengths)
         if self.tangents is None:
             T = np.empty_like(P)
             T[0], T[-1] = chords[0], chords[-1]
@@ -238,7 +226,7 @@ class Curve:
         else:
             T = np.array([vector3(f"tangents[{i}]", t) for i, t in enumerate(_per_point("tangents", self.tangents, n))])
         T = np.array([_unit(f"tangents[{i}]", t) for i, t in enumerate(T)])
-        _check_turns(chords / lengths[:, None], T, "tangents" if self.tangents is not None else "points")
+        check_turns(chords / lengths[:, None], T, "tangents" if self.tangents is not None else "points")
         if self.normals is None:
             D2 = [default_normal(T[0])]
             for i in range(1, n):
@@ -294,44 +282,6 @@ def _per_point(name: str, value, n: int) -> list:
     if len(value) != n:
         raise ValueError(f"{name}: needs one per point ({n}), got {len(value)}")
     return list(value)
-
-
-def _check_spacing(lengths: np.ndarray) -> None:
-    """Refuse (``points``) or warn when the chords are far from equal (the nodes count as equally spaced)."""
-    ratio = float(lengths.max() / lengths.min())
-    what = (
-        f"the longest chord (points {int(np.argmax(lengths))} to {int(np.argmax(lengths)) + 1}) is "
-        f"{ratio:.3g} times the shortest (points {int(np.argmin(lengths))} to {int(np.argmin(lengths)) + 1}); "
-        "a Curve counts its points as equally spaced in arclength"
-    )
-    if ratio > SPACING_LIMIT:
-        raise ValueError(f"points: {what} (at most {SPACING_LIMIT:g}); respace the points")
-    if ratio > SPACING_WARN:
-        warnings.warn(f"points: {what}; the reference is distorted", GeometryWarning, stacklevel=4)
-
-
-def _check_turns(chords: np.ndarray, T: np.ndarray, key: str) -> None:
-    """Refuse a tangent that turns back against the unit chord of its segment (``key``), warn one far from it."""
-    worst, where = 0.0, (0, 0)
-    for k, c in enumerate(chords):
-        for i in (k, k + 1):
-            angle = math.degrees(math.acos(max(-1.0, min(1.0, float(np.dot(T[i], c))))))
-            if angle >= TANGENT_LIMIT_DEG:
-                name = f"{key}[{i}]" if key == "tangents" else key
-                raise ValueError(
-                    f"{name}: the tangent at point {i} turns back against the chord from point {k} to {k + 1} "
-                    f"({angle:.3g} degrees from it; a fold)"
-                )
-            if angle > worst:
-                worst, where = angle, (i, k)
-    if worst > TANGENT_WARN_DEG:
-        i, k = where
-        warnings.warn(
-            f"{key}: the tangent at point {i} is {worst:.3g} degrees from the chord from point {k} to {k + 1} "
-            f"(more than {TANGENT_WARN_DEG:g}); add points",
-            GeometryWarning,
-            stacklevel=4,
-        )
 
 
 def check_planar(g: Straight | Arc | Curve) -> None:

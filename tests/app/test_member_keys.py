@@ -12,7 +12,7 @@ import pytest
 from test_fuzz import BASE_ARC, BASE_FRAME, BASE_STATIC, run_in_process
 
 from ancf_casadi.app.scene import SceneError, scene_from_dict
-from ancf_casadi.model.geometry import GeometryWarning
+from ancf_casadi.model.reference_checks import GeometryWarning
 
 FRAME = tomllib.loads(BASE_FRAME)
 STATIC = tomllib.loads(BASE_STATIC)

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import ancf_casadi as ac
-from ancf_casadi.model.geometry import SPACING_LIMIT, SPACING_WARN, Arc, Curve, GeometryWarning
+from ancf_casadi.model.geometry import Arc, Curve
+from ancf_casadi.model.reference_checks import SPACING_LIMIT, SPACING_WARN, GeometryWarning
 
 
 def _straight(x) -> list[tuple[float, float]]:
