@@ -17,12 +17,6 @@ if TYPE_CHECKING:
     from ancf_casadi.assembly.model import Model
 
 
-def sample_x(model: Model, per_element: int = 8, member: str | None = None) -> np.ndarray:
-    """X of the centreline samples: ``per_element`` equal intervals in each element, nodes included."""
-    beam = model.dofs.member(member).beam if member is not None else model.beam
-    return np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
-
-
 class Centreline:
     """The centreline samples of one model: their elements and shape values found once (as
     :func:`ancf_casadi.model.points.point` does for each call), then one product per state.  A structure's
