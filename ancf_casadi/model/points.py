@@ -26,7 +26,7 @@ def stations(dofs: DofMap, xs) -> tuple[np.ndarray, np.ndarray]:
     return e, pos - e
 
 
-def _shape_rows(dofs: DofMap, xi: np.ndarray, which: int) -> np.ndarray:
+def shape_rows(dofs: DofMap, xi: np.ndarray, which: int) -> np.ndarray:
     """Shape values (``which`` = 0) or their X-derivatives (1) at each xi, (n, n_shape)."""
     beam = dofs.beam
     out = np.empty((xi.size, beam.element.n_shape))
@@ -38,7 +38,7 @@ def _shape_rows(dofs: DofMap, xi: np.ndarray, which: int) -> np.ndarray:
 def _interpolate(dofs: DofMap, q, e: np.ndarray, xi: np.ndarray, which: int) -> np.ndarray:
     el = dofs.beam.element
     qe = np.asarray(q, dtype=float)[dofs.element_dofs()[e]].reshape(e.size, el.n_shape, el.dim)
-    return np.einsum("ka,kad->kd", _shape_rows(dofs, xi, which), qe)
+    return np.einsum("ka,kad->kd", shape_rows(dofs, xi, which), qe)
 
 
 def point(dofs: DofMap, q, xs) -> tuple[np.ndarray, np.ndarray]:

@@ -10,8 +10,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ancf_casadi.kernels.shapes import shape_values
-from ancf_casadi.model.points import stations
+from ancf_casadi.model.points import shape_rows, stations
 
 if TYPE_CHECKING:
     from ancf_casadi.assembly.model import Model
@@ -30,11 +29,8 @@ class Centreline:
             beam = view.beam
             x = np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
             e, xi = stations(view, x)
-            r = np.empty((xi.size, el.n_shape))
-            for v in np.unique(xi):
-                r[xi == v] = shape_values(el, beam.geom, float(v))[0]
             xs.append(x)
-            rows.append(r)
+            rows.append(shape_rows(view, xi, 0))
             idx.append(view.element_dofs()[e])
             members.append(np.full(x.size, k))
             self.parts.append(slice(start, start + x.size))
