@@ -19,7 +19,7 @@ import numpy as np
 from ancf_casadi.kernels.compiled import COMPILED
 from ancf_casadi.solvers.dynamics.base import Newton, State
 from ancf_casadi.solvers.dynamics.chunk_graph import NZ, NZ_TAIL, ChunkFunctions, unsupported
-from ancf_casadi.solvers.dynamics.options import CHUNKED, PER_STEP, TIME_LOOPS
+from ancf_casadi.solvers.dynamics.options import CHUNKED, PER_STEP
 from ancf_casadi.solvers.dynamics.protocols import alpha_scheme
 from ancf_casadi.solvers.dynamics.substeps import split_step
 from ancf_casadi.status import Status
@@ -31,9 +31,8 @@ CHUNK_STEPS = 50  # steps of one compiled call: the Python between chunks is sha
 
 
 def plan(system: System, adaptive, time_loop: str) -> str:
-    """Why the run goes step by step ("" when it goes through chunks)."""
-    if time_loop not in TIME_LOOPS:
-        raise ValueError(f"time_loop: must be one of {TIME_LOOPS}, got {time_loop!r}")
+    """Why the run goes step by step ("" when it goes through chunks); ``time_loop`` is one of
+    :data:`~.options.TIME_LOOPS` (:class:`~.options.SimulateOptions` checks it)."""
     if time_loop == PER_STEP:
         return "time_loop='per_step'"
     if adaptive is not None:
