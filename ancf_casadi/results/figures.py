@@ -131,6 +131,16 @@ def _draw_marks(ax, model: Model, q_draw, i: int, j: int, size: float, labelled:
             ax.plot(p[i], p[j], marker=marker, ls="none", color="C3", ms=13, zorder=6, label=label("moment"))
 
 
+def _drawn(model: Model, qs, per_element: int):
+    """(reference, shapes as drawn, their magnification, all points, panels) of the centrelines of ``qs``."""
+    sampler = Centreline(model, per_element)
+    ref, shapes = sampler(model.q_ref), [sampler(q) for q in qs]
+    f = magnification(ref, shapes)
+    drawn = [ref + f * (s - ref) for s in shapes]
+    allpts = np.vstack([ref, *drawn])
+    return ref, drawn, f, allpts, _panels(allpts, model.beam.dim)
+
+
 def _figsize(pts: np.ndarray, panels: list[tuple[int, int]], width: float) -> tuple[float, float]:
     """Width per panel and a height that follows the data's aspect (a slender beam gets a flat figure)."""
     ext = np.ptp(pts, axis=0) + 0.16 * float(np.ptp(pts, axis=0).max())
@@ -155,12 +165,7 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
 
     plt = pyplot()
     qs = [np.asarray(q, dtype=float) for q in qs]
-    sampler = Centreline(model, per_element)
-    ref, shapes = sampler(model.q_ref), [sampler(q) for q in qs]
-    f = magnification(ref, shapes)
-    drawn = [ref + f * (s - ref) for s in shapes]
-    allpts = np.vstack([ref, *drawn])
-    panels = _panels(allpts, model.beam.dim)
+    ref, drawn, f, allpts, panels = _drawn(model, qs, per_element)
     size = float(np.ptp(allpts, axis=0).max())
     fig, axes = plt.subplots(1, len(panels), figsize=_figsize(allpts, panels, 6.4), squeeze=False)
     cmap = plt.get_cmap("viridis")
@@ -204,12 +209,7 @@ def animate(
     plt = pyplot()
     from PIL import Image  # pillow: a dependency of matplotlib
 
-    sampler = Centreline(model, per_element)
-    ref, shapes = sampler(model.q_ref), [sampler(q) for q in qs]
-    f = magnification(ref, shapes)
-    drawn = [ref + f * (s - ref) for s in shapes]
-    allpts = np.vstack([ref, *drawn])
-    panels = _panels(allpts, model.beam.dim)
+    ref, drawn, f, allpts, panels = _drawn(model, qs, per_element)
     fig, axes = plt.subplots(1, len(panels), figsize=_figsize(allpts, panels, 5.0), squeeze=False)
     lines, traces = [], []
     for ax, (i, j) in zip(axes[0], panels, strict=True):
