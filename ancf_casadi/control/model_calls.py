@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from ancf_casadi.assembly.functions import point_matrix
+from ancf_casadi.diagnostics.scaling import scaled_norm, scaling
 from ancf_casadi.model.loads import PointForce
 
 AXES = "xyz"
@@ -125,8 +126,8 @@ class ModelCalls:
     def __init__(self, model):
         self.model = model
         beam = model.beam
-        self.d = np.asarray(model.x_scale, dtype=float)
-        self.s = beam.length / (model.material.E * beam.second_moment)
+        d, self.s = scaling(model)
+        self.d = np.asarray(d, dtype=float)
         self.force_scale = model.material.E * beam.second_moment / beam.length**2
 
     def residual(self, x, lam, mat, f_ext=0.0):
@@ -179,7 +180,7 @@ class ModelCalls:
         residual below ``tol`` or a scaled step below 1e-13); None when it fails within ``max_iter``."""
         for _ in range(max_iter):
             R, dx = self._newton(x, lam, mat, f)
-            r = float(np.max(np.abs(self.s * self.d * np.asarray(R).ravel()), initial=0.0))
+            r = scaled_norm(R, self.d, self.s)
             dx = np.asarray(dx).ravel()
             if not (math.isfinite(r) and np.all(np.isfinite(dx))):
                 return None

@@ -25,3 +25,8 @@ def energy_scale(model: Model) -> float:
 def scaling(model: Model) -> tuple[np.ndarray, float]:
     """``(d, s)``: the scales of the free coordinates (``model.x_scale``) and :func:`energy_scale`."""
     return model.x_scale, energy_scale(model)
+
+
+def scaled_norm(r, d: np.ndarray, s: float) -> float:
+    """``max |s d r|``: the largest scaled component of the residual ``r`` (0 for an empty one)."""
+    return float(np.max(np.abs(s * d * np.asarray(r).ravel()), initial=0.0))

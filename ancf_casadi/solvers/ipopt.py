@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ancf_casadi.diagnostics.scaling import scaling
+from ancf_casadi.diagnostics.scaling import scaled_norm, scaling
 from ancf_casadi.solvers.newton_step import step_function
 from ancf_casadi.status import Status, StepResult
 
@@ -214,7 +214,7 @@ class PreparedIpopt:
             raise ValueError(f"ipopt_options: IPOPT refuses {dict(options.ipopt_options)!r} ({why})") from exc
 
     def _norm(self, r) -> float:
-        return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
+        return scaled_norm(r, self.d, self.s)
 
     def _newton_step(self, x: np.ndarray, lam: float):
         """(R, dx) of one Newton step at x; the LU from here on where LDL^T fails (a zero pivot)."""

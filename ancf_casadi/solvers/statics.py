@@ -20,7 +20,7 @@ import numpy as np
 
 from ancf_casadi import diagnostics
 from ancf_casadi.assembly.model import Model
-from ancf_casadi.diagnostics.scaling import scaling
+from ancf_casadi.diagnostics.scaling import scaled_norm, scaling
 from ancf_casadi.kernels.compiled import FastCall
 from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.solvers.ipopt import Ipopt, PreparedIpopt, roundoff_floor
@@ -103,7 +103,7 @@ class PreparedNewton:
             self.step = refined_step(self.model, self.step, self.floor)
 
     def _norm(self, r) -> float:
-        return float(np.max(np.abs(self.s * self.d * np.asarray(r).ravel()), initial=0.0))
+        return scaled_norm(r, self.d, self.s)
 
     def solve(self, x0: np.ndarray, lam: float) -> StepResult:
         res = self._solve(self.step, x0, lam)
