@@ -155,7 +155,7 @@ def test_bad_geometry_scene_input_names_the_key(text, old, new, key):
 
 
 def test_a_jointed_dynamic_scene_runs():
-    # the joints' map carries the mass (tests/test_structure_dynamics.py); from a scene the frame swings
+    # the joints' map carries the mass (tests/model/test_structure_dynamics.py); from a scene the frame swings
     data = _edit(FRAME, 'kind = "static"\nsolver = "newton"', 'kind = "dynamic"\nt_end = 0.01\ndt = 0.001')
     data["material"]["density"] = 1000.0
     scene = scene_from_dict(data)

@@ -140,7 +140,7 @@ def test_compiled_chunks_are_the_default_and_match_the_interpreted_loop(tmp_path
 
 def test_large_systems_factorise_with_the_sparse_ldl_of_casadi(small, monkeypatch):
     """Beyond ``SX_FACTOR_MAX`` unknowns, where the Jacobian is not block tridiagonal, the chunk keeps the
-    Jacobian and factorises it in each solve (the block factors: tests/test_dyn_scaling.py)."""
+    Jacobian and factorises it in each solve (the block factors: tests/solvers/test_dyn_scaling.py)."""
     from ancf_casadi.solvers.dynamics import chunk_graph
 
     model, system = small

@@ -407,7 +407,7 @@ def test_a_mesh_beyond_double_precision_is_refused_before_solving():
     """10^5 slender cubic cables: the round-off of the scaled residual (about 11 E I / L^2 by the bound,
     0.15 measured) swamps the load (0.06): both solvers once ended on noise (tip -1.2e-4 m for -0.02 m)
     after minutes.  Refused at once, naming n_elements, for the solvers that do not refine their step (IPOPT,
-    Newton on the sparse LU; Newton on LDL^T refines it and solves them: tests/test_precision_cable.py);
+    Newton on the sparse LU; Newton on LDL^T refines it and solves them: tests/diagnostics/test_precision_cable.py);
     10^4 elements (bound 1.1e-2) are accepted."""
     from ancf_casadi.diagnostics import roundoff_estimate
     from ancf_casadi.solvers.ipopt import roundoff_floor

@@ -72,9 +72,9 @@ def test_a_stalled_step_is_recognised():
 
 def test_the_refusal_boundary_of_double_precision():
     """Measured: 5 x 10^4 cables (estimate 1.33) still converge on the step to the tip of 10^3 elements
-    (2e-10); 7 x 10^4 (3.7) do not without the refined step (tests/test_precision_cable.py for the bound with
-    it).  The first is accepted with a warning, the second refused for a solver that does not refine, before
-    any graph is built."""
+    (2e-10); 7 x 10^4 (3.7) do not without the refined step (tests/diagnostics/test_precision_cable.py for
+    the bound with it).  The first is accepted with a warning, the second refused for a solver that does not
+    refine, before any graph is built."""
     with pytest.warns(SizeWarning, match="accepted on the Newton step"):
         assert check_precision(cantilever(50_000)) == pytest.approx(1.33, rel=0.01)
     with pytest.raises(ValueError, match=r"^n_elements: .*Newton step is round-off"):
