@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from test_fuzz import check_outcome, run_in_process
+from scenes import check_outcome, run_in_process
 
 import ancf_casadi as ac
 

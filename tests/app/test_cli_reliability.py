@@ -11,7 +11,7 @@ import sys
 
 import pytest
 from conftest import run_cli
-from test_fuzz import BASE_STATIC, check_outcome, run_in_process
+from scenes import BASE_STATIC, check_outcome, run_in_process
 
 SLENDER = BASE_STATIC.replace("elements = 3", "elements = 20")
 

@@ -9,7 +9,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from test_fuzz import BASE_DYNAMIC, BASE_PATH, BASE_STATIC, run_in_process
+from scenes import BASE_DYNAMIC, BASE_PATH, BASE_STATIC, run_in_process
 
 import ancf_casadi as ac
 from ancf_casadi import results
