@@ -10,17 +10,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ancf_casadi.kernels.shapes import shape_values
-from ancf_casadi.model.points import stations
+from ancf_casadi.model.points import shape_rows, stations
 
 if TYPE_CHECKING:
     from ancf_casadi.assembly.model import Model
-
-
-def sample_x(model: Model, per_element: int = 8, member: str | None = None) -> np.ndarray:
-    """X of the centreline samples: ``per_element`` equal intervals in each element, nodes included."""
-    beam = model.dofs.member(member).beam if member is not None else model.beam
-    return np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
 
 
 class Centreline:
@@ -36,11 +29,8 @@ class Centreline:
             beam = view.beam
             x = np.linspace(0.0, beam.length, beam.n_elements * per_element + 1)
             e, xi = stations(view, x)
-            r = np.empty((xi.size, el.n_shape))
-            for v in np.unique(xi):
-                r[xi == v] = shape_values(el, beam.geom, float(v))[0]
             xs.append(x)
-            rows.append(r)
+            rows.append(shape_rows(view, xi, 0))
             idx.append(view.element_dofs()[e])
             members.append(np.full(x.size, k))
             self.parts.append(slice(start, start + x.size))
