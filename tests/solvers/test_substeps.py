@@ -61,7 +61,7 @@ def test_the_chunked_time_loop_splits_too():
 def test_a_dynamic_scene_takes_halvings_and_names_a_bad_value():
     import tomllib
 
-    from test_fuzz import BASE_DYNAMIC
+    from scenes import BASE_DYNAMIC
 
     from ancf_casadi.app.scene import SceneError, scene_from_dict
 
