@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from ancf_casadi.control.arguments import positive_integer, real_number
+
 
 @dataclass(frozen=True)
 class Control:
@@ -19,6 +21,10 @@ class Control:
     kind: str = "linear"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name: a control is a model parameter's name, got {self.name!r}")
+        for bound in ("lower", "upper"):
+            real_number(bound, getattr(self, bound))
         if self.kind not in ("linear", "constant"):
             raise ValueError(f"kind: a control is 'linear' or 'constant', got {self.kind!r}")
         if not (math.isfinite(self.lower) and math.isfinite(self.upper) and self.lower < self.upper):
@@ -46,6 +52,12 @@ class Parameter:
     log: bool | None = None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name: a parameter is a material entry or a model parameter's name, got {self.name!r}")
+        for arg in ("lower", "upper", "guess"):
+            real_number(arg, getattr(self, arg))
+        if self.log is not None and not isinstance(self.log, bool):
+            raise ValueError(f"log: True, False or None (the default), got {self.log!r}")
         vals = (self.lower, self.guess, self.upper)
         if not (all(math.isfinite(v) for v in vals) and self.lower <= self.guess <= self.upper):
             raise ValueError(f"guess: need finite lower <= guess <= upper, got {vals} for {self.name!r}")
@@ -93,5 +105,15 @@ class OcpOptions:
     def __post_init__(self) -> None:
         if self.hessian not in ("exact", "limited-memory"):
             raise ValueError(f"hessian: 'exact' or 'limited-memory', got {self.hessian!r}")
-        if self.max_iter < 1 or not self.tol > 0 or not self.newton_tol > 0:
-            raise ValueError(f"max_iter: must be >= 1 with positive tolerances, got {self}")
+        positive_integer("max_iter", self.max_iter)
+        for name in ("tol", "newton_tol"):
+            if not real_number(name, getattr(self, name)) > 0:
+                raise ValueError(f"{name}: must be positive, got {getattr(self, name)!r}")
+        if (
+            isinstance(self.print_level, bool)
+            or not isinstance(self.print_level, int)
+            or not 0 <= self.print_level <= 12
+        ):
+            raise ValueError(f"print_level: an integer 0..12 (IPOPT's), got {self.print_level!r}")
+        if not isinstance(self.linear_solver, str) or not self.linear_solver:
+            raise ValueError(f"linear_solver: the name of IPOPT's linear solver, got {self.linear_solver!r}")

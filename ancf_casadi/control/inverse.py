@@ -17,14 +17,19 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.control.arguments import finite_vector, positive_integer, real_number
 from ancf_casadi.control.model_calls import ForceBasis, ModelCalls, observe
+from ancf_casadi.solvers.ipopt import check_linear_solver
 
 MATERIAL_PARAMS = ("E", "nu", "lam")
+# a singular value of the scaled sensitivities below this fraction of the largest leaves its direction
+# undetermined by the data (the columns of E and lam, which enter only as lam / E, agree to round-off)
+RANK_RTOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -41,10 +46,19 @@ class IpoptOptions:
     expand: bool = True  # expand the NLP to SX (see the class docstring)
 
     def __post_init__(self) -> None:
-        if not (self.tol > 0):
+        if not real_number("tol", self.tol) > 0:
             raise ValueError(f"tol: must be positive, got {self.tol}")
-        if self.max_iter < 1:
-            raise ValueError(f"max_iter: must be >= 1, got {self.max_iter}")
+        positive_integer("max_iter", self.max_iter)
+        if (
+            isinstance(self.print_level, bool)
+            or not isinstance(self.print_level, int)
+            or not 0 <= self.print_level <= 12
+        ):
+            raise ValueError(f"print_level: an integer 0..12 (IPOPT's), got {self.print_level!r}")
+        if not isinstance(self.expand, bool):
+            raise ValueError(f"expand: True or False, got {self.expand!r}")
+        if not isinstance(self.linear_solver, str) or not self.linear_solver:
+            raise ValueError(f"linear_solver: the name of IPOPT's linear solver, got {self.linear_solver!r}")
 
     def nlpsol_options(self) -> dict:
         return {
@@ -80,14 +94,17 @@ class Estimate:
     misfit_rms: float
     w: np.ndarray = field(repr=False)
     lam_g: np.ndarray = field(repr=False)
+    undetermined: tuple[str, ...] = ()  # the unknowns the data do not determine (then success is False)
 
 
 class Identification:
     """Identify ``unknowns`` (any of ``"E"``, ``"nu"``, ``"lam"`` — the factor on the model's own loads —
     and, with ``forces``, every force component of that basis) from the displacements of the centreline
-    points ``points`` (components ``components``, default all).  ``noise_std`` (m) is the standard deviation
-    of the measurement noise: it weights the misfit and gives the confidence.  The NLP is built once; every
-    :meth:`solve` and the exported :meth:`to_function` reuse it."""
+    points ``points`` (of the structure's ``member``; components ``components``, default all).  A
+    rank-deficient Gauss–Newton matrix at the estimate (sensitivities of the data that do not determine
+    every unknown) is a failure that names the :attr:`Estimate.undetermined` unknowns.  ``noise_std`` (m)
+    is the standard deviation of the measurement noise: it weights the misfit and gives the confidence.  The
+    NLP is built once; every :meth:`solve` and the exported :meth:`to_function` reuse it."""
 
     def __init__(
         self,
@@ -98,21 +115,27 @@ class Identification:
         components: Sequence[int] | None = None,
         noise_std: float | None = None,
         options: IpoptOptions | None = None,
+        member: str | None = None,
     ):
+        if isinstance(unknowns, str) or not isinstance(unknowns, Sequence):
+            raise ValueError(f"unknowns: a sequence of names such as ('E',), got {unknowns!r}")
         unknowns = tuple(unknowns)
         for u in unknowns:
             if u not in MATERIAL_PARAMS:
                 raise ValueError(f"unknowns: unknown parameter {u!r}; known: {', '.join(MATERIAL_PARAMS)}")
         if len(set(unknowns)) != len(unknowns):
             raise ValueError(f"unknowns: listed twice in {unknowns}")
-        if noise_std is not None and not (noise_std > 0 and math.isfinite(noise_std)):
+        if noise_std is not None and not real_number("noise_std", noise_std) > 0:
             raise ValueError(f"noise_std: must be a positive number (m), got {noise_std}")
-        if forces is not None and forces.matrix.shape[0] != model.n_free:
+        if forces is not None and (not isinstance(forces, ForceBasis) or forces.matrix.shape[0] != model.n_free):
             raise ValueError("forces: the basis was built for another model")
         if not unknowns and forces is None:
             raise ValueError("unknowns: nothing to identify")
+        if options is not None and not isinstance(options, IpoptOptions):
+            raise ValueError(f"options: expected IpoptOptions, got {options!r}")
         self.model, self.options = model, options or IpoptOptions()
-        self.obs = observe(model, points, components)
+        check_linear_solver("options.linear_solver", self.options.linear_solver)
+        self.obs = observe(model, points, components, member)
         self.forces = forces
         self.names = unknowns + (forces.labels if forces is not None else ())
         self.noise_std = noise_std
@@ -159,7 +182,7 @@ class Identification:
         psi = []
         for name in self.names:
             default = {"E": m.E, "nu": m.nu, "lam": 1.0}.get(name, 0.0)
-            v = float(guess.get(name, default))
+            v = real_number(f"guess[{name!r}]", guess.get(name, default))
             if name == "E":
                 if not v > 0:
                     raise ValueError(f"guess: E must be positive, got {v}")
@@ -219,9 +242,9 @@ class Identification:
         follows the stable branch from the guess (the full-space problem started far away ends on other
         solutions of R = 0).  The polish: the full-space NLP (unknowns x and parameters, the residual as
         constraint) from there, to IPOPT's tolerance."""
-        data = np.asarray(data, dtype=float).ravel()
-        if data.size != self.obs.n or not np.all(np.isfinite(data)):
-            raise ValueError(f"data: needs {self.obs.n} finite displacements, got {data.size}")
+        data = finite_vector("data", data, self.obs.n, "displacements (point-major)")
+        if guess is not None and not isinstance(guess, Mapping):
+            raise ValueError(f"guess: a mapping of unknowns to values, got {guess!r}")
         psi = self._psi(guess or {})
         t0 = time.perf_counter()
         x, ok = self.forward(guess or {})
@@ -234,9 +257,29 @@ class Identification:
         out = self.solver(x0=w0, p=data, lbg=0, ubg=0, lbx=self.lbw, ubx=self.ubw)
         solve_s = time.perf_counter() - t0
         stats = dict(self.solver.stats())
-        if stats.get("success", False) and not self._stable(np.asarray(out["x"]).ravel()):
+        w = np.asarray(out["x"]).ravel()
+        if stats.get("success", False) and not self._stable(w):
             stats["success"], stats["return_status"] = False, "unstable equilibrium"
-        return self._estimate(out, stats, data, init_s, solve_s, approach_iters)
+        undetermined = self.undetermined(w)
+        if undetermined:
+            stats["success"] = False
+            stats["return_status"] = (
+                f"undetermined by the data: {', '.join(undetermined)} (rank-deficient sensitivities)"
+            )
+        return replace(self._estimate(out, stats, data, init_s, solve_s, approach_iters), undetermined=undetermined)
+
+    def undetermined(self, w: np.ndarray) -> tuple[str, ...]:
+        """The unknowns in the null space of the scaled sensitivities at ``w`` (singular values below
+        ``RANK_RTOL`` times the largest): the data do not determine them."""
+        n = self.model.n_free
+        J = np.array(self.sensitivity(w[:n], w[n:]))
+        _, sv, vt = np.linalg.svd(J, full_matrices=True)
+        sv = np.concatenate([sv, np.zeros(vt.shape[0] - sv.size)])
+        null = vt[~(sv > RANK_RTOL * (sv[0] if sv.size else 0.0))]
+        if not null.size:
+            return ()
+        weight = np.max(np.abs(null), axis=0)
+        return tuple(nm for nm, v in zip(self.names, weight, strict=True) if v > 0.1)
 
     def _approach(self, data, x, psi, max_iter: int = 60, max_step: float = 0.5, tol: float = 1e-4):
         """Damped Gauss–Newton on the scaled parameters along the stable branch; returns (x, psi, iterations)."""

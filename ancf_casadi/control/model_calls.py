@@ -97,10 +97,23 @@ class Observation:
         return ca.DM(self.H) @ x + ca.DM(self.offset) if isinstance(x, ca.MX) else self.H @ x + self.offset
 
 
-def observe(model, at: Sequence[float], axes: Sequence[int] | None = None) -> Observation:
+def observe(model, at: Sequence[float], axes: Sequence[int] | None = None, member: str | None = None) -> Observation:
+    """The displacements of the centreline points ``at`` (of ``member``, for a structure), components
+    ``axes`` (default all)."""
+    if isinstance(at, (str, bytes)) or not isinstance(at, (Sequence, np.ndarray)):
+        raise ValueError(f"points: a sequence of centreline coordinates, got {at!r}")
+    if not all(isinstance(a, (int, float, np.integer, np.floating)) and not isinstance(a, bool) for a in at):
+        raise ValueError(f"points: centreline coordinates are numbers, got {tuple(at)!r}")
     at = tuple(float(a) for a in at)
     if not at:
         raise ValueError("points: needs at least one observed point")
+    if member is not None and not isinstance(member, str):
+        raise ValueError(f"member: a member's name, got {member!r}")
+    if axes is not None and (isinstance(axes, (str, bytes)) or not isinstance(axes, (Sequence, np.ndarray))):
+        raise ValueError(f"components: a sequence of axes, got {axes!r}")
+    if axes is not None and not all(isinstance(a, (int, np.integer)) and not isinstance(a, bool) for a in axes):
+        raise ValueError(f"components: axes are integers, got {tuple(axes)!r}")
+    dofs = model.dofs.member(member)
     dim = model.beam.dim
     axes = tuple(range(dim)) if axes is None else tuple(int(a) for a in axes)
     if not axes or any(a < 0 or a >= dim for a in axes):
@@ -108,7 +121,7 @@ def observe(model, at: Sequence[float], axes: Sequence[int] | None = None) -> Ob
     u0 = model.u_fixed
     rows, offset = [], []
     for x in at:
-        idx, s, _ = point_matrix(model.dofs, x, "points")
+        idx, s, _ = point_matrix(dofs, x, "points")
         full = np.zeros((dim, model.dofs.n_dofs))
         full[:, idx] = s
         for a in axes:

@@ -31,6 +31,14 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.control.arguments import (
+    array_of_shape,
+    distinct_controls,
+    horizon_form,
+    node_index,
+    positive_integer,
+    run_arguments,
+)
 from ancf_casadi.control.controls import MATERIAL_ENTRIES, Control, OcpOptions, Parameter
 from ancf_casadi.control.nlp import TranscriptionInputs
 from ancf_casadi.control.outputs import StateOutputs
@@ -39,6 +47,7 @@ from ancf_casadi.control.solution import ControlHistory, OcpResult
 from ancf_casadi.control.steps import step_blocks
 from ancf_casadi.control.transcriptions import TRANSCRIPTIONS
 from ancf_casadi.solvers.dynamics import GeneralizedAlpha, RadauIIA, System
+from ancf_casadi.solvers.ipopt import check_linear_solver
 
 if TYPE_CHECKING:
     from ancf_casadi.assembly.model import Model
@@ -72,25 +81,23 @@ class OptimalControl(NodeFunctions):
         free: tuple[Parameter, ...] = (),
     ):
         t_build = time.perf_counter()
+        for name, given, kind in (("controls", controls, Control), ("free", free, Parameter)):
+            if not isinstance(given, (tuple, list)) or not all(isinstance(c, kind) for c in given):
+                raise ValueError(f"{name}: expected a tuple of {kind.__name__}, got {given!r}")
+        if options is not None and not isinstance(options, OcpOptions):
+            raise ValueError(f"options: expected OcpOptions, got {options!r}")
         self.model, self.options = model, options or OcpOptions()
         self.controls, self.free = tuple(controls), tuple(free)
-        for name, v in (("intervals", intervals), ("steps", steps)):
-            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                raise ValueError(f"{name}: must be a positive integer, got {v!r}")
-        if not self.controls or not all(isinstance(c, Control) for c in self.controls):
-            raise ValueError(f"controls: expected one or more Control, got {controls!r}")
-        for c in self.controls:
-            if c.name not in model.parameters:
-                raise ValueError(f"controls: {c.name!r} is not a model parameter {model.parameters}")
+        self.N, self.m = positive_integer("intervals", intervals), positive_integer("steps", steps)
+        distinct_controls(self.controls, model.parameters)
         self._check_free(model)
-        self.free_time = not isinstance(horizon, (int, float))
-        if self.free_time:
-            lo, hi, guess = (float(h) for h in horizon)  # type: ignore[union-attr]
-            if not 0 < lo <= guess <= hi:
-                raise ValueError(f"horizon: need 0 < lower <= guess <= upper, got {horizon!r}")
-            self._horizon = (lo, hi, guess)
-        elif not horizon > 0:  # type: ignore[operator]
-            raise ValueError(f"horizon: must be positive, got {horizon!r}")
+        form = horizon_form(horizon)
+        self.free_time, horizon = isinstance(form, tuple), form
+        if isinstance(form, tuple):
+            self._horizon = form
+        if integrator is not None and not isinstance(integrator, (GeneralizedAlpha, RadauIIA)):
+            raise ValueError(f"integrator: the alpha family or RadauIIA, got {integrator!r}")
+        check_linear_solver("options.linear_solver", self.options.linear_solver)
         if transcription not in TRANSCRIPTIONS:
             raise ValueError(f"transcription: {' or '.join(map(repr, TRANSCRIPTIONS))}, got {transcription!r}")
         self.transcription = transcription
@@ -100,15 +107,11 @@ class OptimalControl(NodeFunctions):
         if not TRANSCRIPTIONS[transcription].accepts(self.blocks):
             takes = " or ".join(repr(k) for k, cls in TRANSCRIPTIONS.items() if cls.accepts(self.blocks))
             raise ValueError(f"transcription: {transcription!r} is not for {self.blocks.KIND}, which takes {takes}")
-        self.N, self.m = intervals, steps
         self.outputs = StateOutputs(model)
-        n = model.n_free
-        self.n = n
-        self._x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float).ravel()
-        self._v0 = np.zeros(n) if v0 is None else np.asarray(v0, dtype=float).ravel()
-        for name, vec in (("x0", self._x0), ("v0", self._v0)):
-            if vec.shape != (n,):
-                raise ValueError(f"{name}: expected {n} values (the free coordinates), got {vec.size}")
+        self.n = n = model.n_free
+        what = f"{n} values, the free coordinates"
+        self._x0 = np.zeros(n) if x0 is None else array_of_shape("x0", x0, (n,), what)
+        self._v0 = np.zeros(n) if v0 is None else array_of_shape("v0", v0, (n,), what)
         d = np.asarray(model.x_scale, dtype=float)
         self.z_scale = np.concatenate([d, d, d])  # x, v, a: refined by warm_start
         self._last: tuple | None = None
@@ -116,16 +119,13 @@ class OptimalControl(NodeFunctions):
         self.build_s = time.perf_counter() - t_build
 
     def _check_free(self, model) -> None:
-        names = [p.name for p in self.free]
-        if not all(isinstance(p, Parameter) for p in self.free) or len(set(names)) != len(names):
+        if len({p.name for p in self.free}) != len(self.free):
             raise ValueError(f"free: expected distinct Parameter s, got {self.free!r}")
         taken = {c.name for c in self.controls}
         for p in self.free:
             if p.name in taken or not (p.name in MATERIAL_ENTRIES or p.name in model.parameters):
-                raise ValueError(
-                    f"free: {p.name!r} is neither a material entry {MATERIAL_ENTRIES} nor a model parameter "
-                    f"{model.parameters} that is not a control"
-                )
+                what = f"a material entry {MATERIAL_ENTRIES} nor a model parameter {model.parameters}"
+                raise ValueError(f"free: {p.name!r} is neither {what} that is not a control")
         self._free_mat = [p for p in self.free if p.name in MATERIAL_ENTRIES]
         self._free_load = [p for p in self.free if p.name not in MATERIAL_ENTRIES]
 
@@ -247,10 +247,15 @@ class OptimalControl(NodeFunctions):
     # ---- the user's view -------------------------------------------------------------------------
     def x(self, k: int):
         """Positions at node k (0..intervals; -1 the end)."""
-        return self.Z[: self.n, k]
+        return self.Z[: self.n, node_index("k", k, self.N + 1)]
 
     def v(self, k: int):
-        return self.Z[self.n : 2 * self.n, k]
+        """Velocities at node k (0..intervals; -1 the end)."""
+        return self.Z[self.n : 2 * self.n, node_index("k", k, self.N + 1)]
+
+    def _controls(self, name: str, u_nodes) -> np.ndarray:
+        """The controls at the nodes, (controls x intervals + 1); one control may be a vector."""
+        return array_of_shape(name, u_nodes, (len(self.controls), self.N + 1), "a row per control, a column per node")
 
     def effort(self):
         """Integral of sum_i (u_i / bound_i)^2 over the horizon (exact for the piecewise polynomials)."""
@@ -270,8 +275,9 @@ class OptimalControl(NodeFunctions):
         """States (3n x K+1) at every step node of the controls ``u_nodes`` (nc x N+1), one step at a time
         by the step Function (what simulate computes), for the material ``mat`` and the free parameters at
         ``free`` (default their guesses)."""
+        run_arguments(T, mat, free, self.free)
+        u = self._controls("u_nodes", u_nodes)
         T = self._T_value(T)
-        u = np.asarray(u_nodes, dtype=float).reshape(len(self.controls), self.N + 1)
         mat, pl = self._numeric(mat, free)
         u = np.vstack([u, np.repeat(pl[:, None], self.N + 1, axis=1)])
         u0 = ca.MX.sym("u0", u.shape[0])
@@ -303,6 +309,8 @@ class OptimalControl(NodeFunctions):
         """Initial guess from the rollout of ``u_nodes`` for the material ``mat`` (default the model's; set
         as the problem's) and the free parameters at ``free`` (default their guesses); the states' scales
         from its largest values."""
+        run_arguments(T, mat, free, self.free)
+        u_nodes = self._controls("u_nodes", u_nodes)
         T = self._T_value(T)
         if mat is not None:
             self.opti.set_value(self.mat_parameter, np.asarray(mat, dtype=float))
@@ -320,7 +328,7 @@ class OptimalControl(NodeFunctions):
         for par, scales in zip(self._row_scales, self._layout.scales, strict=True):
             self.opti.set_value(par, scales.value(self.z_scale))
         cs = np.array([c.scale for c in self.controls])[:, None]
-        self.opti.set_initial(self._Us, np.asarray(u_nodes, dtype=float).reshape(len(self.controls), -1) / cs)
+        self.opti.set_initial(self._Us, u_nodes / cs)
         if self._Ts is not None:
             self.opti.set_initial(self._Ts, T / self._horizon[2])
         vals = {p.name: p.guess for p in self.free} | dict(free or {})
@@ -332,6 +340,7 @@ class OptimalControl(NodeFunctions):
         """Solve by IPOPT for the material ``mat`` (default: the model's, or the last one set; free entries
         are the optimiser's).  With ``resume`` start from the last solve's primal and dual values (homotopy
         in ``mat``)."""
+        run_arguments(None, mat, None, self.free)
         if mat is not None:
             self.opti.set_value(self.mat_parameter, np.asarray(mat, dtype=float))
         if resume and self._last is not None:

@@ -20,8 +20,10 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ancf_casadi.control.arguments import finite_vector, real_number
 from ancf_casadi.control.inverse import IpoptOptions
 from ancf_casadi.control.model_calls import ForceBasis, ModelCalls, observe
+from ancf_casadi.solvers.ipopt import check_linear_solver
 
 WEIGHTS = (1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6)  # the penalty continuation's weights on the target misfit
 
@@ -60,17 +62,27 @@ class ShapeResult:
 
 class ShapeControl:
     """Forces ``forces`` that put the centreline points ``points`` on target positions (``dim`` coordinates
-    each, point-major) with least effort.  The NLP is built once; :meth:`solve` and :meth:`to_function`
-    reuse it."""
+    each, point-major; of the structure's ``member``) with least effort.  The NLP is built once;
+    :meth:`solve` and :meth:`to_function` reuse it."""
 
-    def __init__(self, model, forces: ForceBasis, points: Sequence[float], options: IpoptOptions | None = None):
+    def __init__(
+        self,
+        model,
+        forces: ForceBasis,
+        points: Sequence[float],
+        options: IpoptOptions | None = None,
+        member: str | None = None,
+    ):
         if not isinstance(forces, ForceBasis) or forces.matrix.shape[0] != model.n_free:
             raise ValueError("forces: needs a ForceBasis built for this model (control.point_forces)")
+        if options is not None and not isinstance(options, IpoptOptions):
+            raise ValueError(f"options: expected IpoptOptions, got {options!r}")
         self.model, self.forces = model, forces
         self.options = options or IpoptOptions()
-        self.obs = observe(model, points)
+        check_linear_solver("options.linear_solver", self.options.linear_solver)
+        self.obs = observe(model, points, member=member)
         self.calls = ModelCalls(model)
-        self.ref_positions = np.concatenate([model.point(model.q_ref, X)[0] for X in self.obs.at])
+        self.ref_positions = np.concatenate([model.point(model.q_ref, X, member)[0] for X in self.obs.at])
         t0 = time.perf_counter()
         self._build()
         self.build_s = time.perf_counter() - t0
@@ -101,10 +113,7 @@ class ShapeControl:
         return self.ref_positions + self.obs(np.asarray(x, dtype=float))
 
     def _check_targets(self, targets) -> np.ndarray:
-        t = np.asarray(targets, dtype=float).ravel()
-        if t.size != self.obs.n or not np.all(np.isfinite(t)):
-            raise ValueError(f"targets: needs {self.obs.n} finite coordinates (point-major), got {t.size}")
-        return t
+        return finite_vector("targets", targets, self.obs.n, "coordinates (point-major)")
 
     def solve(self, targets, start: str = "penalty", weights: Sequence[float] = WEIGHTS) -> ShapeResult:
         """The least-effort forces for ``targets``.
@@ -119,7 +128,9 @@ class ShapeControl:
         targets = self._check_targets(targets)
         if start not in ("penalty", "reference"):
             raise ValueError(f"start: 'penalty' or 'reference', got {start!r}")
-        if not weights or any(not (k > 0) for k in weights):
+        if isinstance(weights, (str, bytes)) or not isinstance(weights, (Sequence, np.ndarray)) or not len(weights):
+            raise ValueError(f"weights: positive penalty weights, got {weights!r}")
+        if any(not (real_number("weights", k) > 0) for k in weights):
             raise ValueError(f"weights: positive penalty weights, got {weights}")
         n = self.model.n_free
         t0 = time.perf_counter()

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -132,6 +133,33 @@ SINGULAR_FLOOR = 1e3
 RESIDUAL_CONTRAST = 1e-2
 
 
+def linear_solver_refusal(linear_solver: str) -> str | None:
+    """Why IPOPT cannot use ``linear_solver`` here (None when it can): IPOPT loads the HSL solvers and
+    Pardiso from a shared library at its first solve and only then says ``Invalid_Option``, so the check
+    is one solve of a one-variable problem (milliseconds) with that solver."""
+    x = ca.SX.sym("x")
+    opts: dict[str, Any] = {"print_time": False, "ipopt.sb": "yes", "ipopt.print_level": 0}
+    opts["ipopt.linear_solver"] = linear_solver
+    try:
+        probe = ca.nlpsol("linear_solver_probe", "ipopt", {"x": x, "f": (x - 1) ** 2}, opts)
+        probe(x0=0.0)
+    except RuntimeError as exc:
+        return [ln.strip() for ln in str(exc).splitlines() if ln.strip()][-1]
+    status = str(probe.stats().get("return_status", ""))
+    if status == "Invalid_Option":
+        return f"IPOPT cannot load {linear_solver!r} on this machine (Invalid_Option); 'mumps' is built in"
+    return None
+
+
+def check_linear_solver(key: str, linear_solver) -> None:
+    """A ValueError naming ``key`` when IPOPT cannot use ``linear_solver``."""
+    if not isinstance(linear_solver, str) or not linear_solver:
+        raise ValueError(f"{key}: the name of IPOPT's linear solver, got {linear_solver!r}")
+    why = linear_solver_refusal(linear_solver)
+    if why is not None:
+        raise ValueError(f"{key}: {why}")
+
+
 def roundoff_floor(model, lam: float = 0.0) -> float:
     """``eps * max_i sum_j |K_ij|`` of the scaled tangent ``s D K D`` at the reference: the round-off of the
     scaled gradient at scaled displacements of order one (one evaluation of the model's tangent)."""
@@ -201,6 +229,8 @@ class PreparedIpopt:
         }
         for k, v in (options.ipopt_options or {}).items():
             opts[f"ipopt.{k}"] = v
+        given = "linear_solver" in (options.ipopt_options or {})
+        check_linear_solver("ipopt_options.linear_solver" if given else "linear_solver", opts["ipopt.linear_solver"])
         self.recorder = None
         if options.record_history:
             self.recorder = _Recorder("ipopt_history", model.n_free, 4)
