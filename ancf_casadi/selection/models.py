@@ -62,6 +62,7 @@ from ancf_casadi.selection.model_error import cable_terms, physics_record, shear
 from ancf_casadi.selection.records import SAFETY, Candidate, Choice, median_cpu, requested_tol
 from ancf_casadi.selection.remesh import check_remeshable, planar_model, with_element
 from ancf_casadi.selection.steps import choose_dynamic
+from ancf_casadi.solvers.dynamics.registry import INTEGRATORS
 
 __all__ = ["SAFETY", "Candidate", "Choice", "choose_model", "from_description", "median_cpu", "shear_ratio"]
 
@@ -119,15 +120,7 @@ def choose_model(
     """The cheapest model that meets ``tol`` (absolute, units of the quantity) or ``rtol`` (relative to
     the quantity's norm) on ``quantity``; see the module documentation for the rule.  With ``t_end`` the
     choice is dynamic (integrator and step for the tip history over [0, t_end])."""
-    if (tol is None) == (rtol is None):
-        raise ValueError("tol: give exactly one of tol (absolute) and rtol (relative)")
-    bound = tol if tol is not None else rtol
-    if not (isinstance(bound, (int, float)) and math.isfinite(bound) and bound > 0):
-        raise ValueError(f"{'tol' if tol is not None else 'rtol'}: must be a positive number, got {bound!r}")
-    if section not in SECTIONS:
-        raise ValueError(f"section: must be one of {SECTIONS}, got {section!r}")
-    if isinstance(max_elements, bool) or not isinstance(max_elements, int) or max_elements < 2:
-        raise ValueError(f"max_elements: must be an integer >= 2, got {max_elements!r}")
+    check_arguments(tol, rtol, quantity, section, max_elements, repeats, t_end, dt, integrators, min_dt)
     if isinstance(model_or_description, Model):
         template = model_or_description
     elif isinstance(model_or_description, Mapping):
@@ -137,8 +130,42 @@ def choose_model(
     if t_end is not None:
         return choose_dynamic(template, tol, rtol, t_end, dt, integrators, min_dt, repeats)
     check_remeshable(template)
-    static_quantity(quantity)
     return _choose_static(template, tol, rtol, quantity, section, max_elements, repeats)
+
+
+def _positive(name: str, value) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: must be a positive number, got {value!r}")
+
+
+def check_arguments(tol, rtol, quantity, section, max_elements, repeats, t_end, dt, integrators, min_dt) -> None:
+    """The arguments of :func:`choose_model`, each refusal a ValueError naming the argument."""
+    if (tol is None) == (rtol is None):
+        raise ValueError("tol: give exactly one of tol (absolute) and rtol (relative)")
+    _positive("tol" if tol is not None else "rtol", tol if tol is not None else rtol)
+    if not isinstance(section, str) or section not in SECTIONS:
+        raise ValueError(f"section: must be one of {SECTIONS}, got {section!r}")
+    if not callable(quantity):
+        static_quantity(quantity)
+    for name, value, least in (("max_elements", max_elements, 2), ("repeats", repeats, 1)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ValueError(f"{name}: must be an integer >= {least}, got {value!r}")
+    if t_end is None:
+        return
+    _positive("t_end", t_end)
+    _positive("dt", dt)
+    _positive("min_dt", min_dt)
+    if dt > t_end:
+        raise ValueError(f"dt: must lie in (0, t_end = {t_end}], got {dt!r}")
+    if min_dt > dt:
+        raise ValueError(f"min_dt: must not exceed dt = {dt}, got {min_dt!r}")
+    kinds = tuple(INTEGRATORS.values())
+    if integrators is not None and (
+        not isinstance(integrators, (tuple, list))
+        or not integrators
+        or not all(isinstance(i, kinds) for i in integrators)
+    ):
+        raise ValueError(f"integrators: a tuple of integrators ({', '.join(INTEGRATORS)}), got {integrators!r}")
 
 
 def _families(template: Model, section: str) -> tuple[Model, list[tuple[str, int, bool]]]:
