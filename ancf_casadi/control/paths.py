@@ -47,6 +47,11 @@ class NodeFunctions:
     def path(self, fn: Quantity, lower: float = -math.inf, upper: float = math.inf) -> ca.MX:
         """Constrain ``lower <= fn(x, v, mat) <= upper`` at every node after the start (every integrator
         step for the direct transcription, every control node otherwise); returns the values."""
+        for name, bound in (("lower", lower), ("upper", upper)):
+            if isinstance(bound, bool) or not isinstance(bound, (int, float)) or math.isnan(bound):
+                raise ValueError(f"{name}: expected a number (or an infinity), got {bound!r}")
+        if not callable(fn):
+            raise ValueError(f"fn: a function (x, v, mat) of the states, got {fn!r}")
         if not (lower <= upper) or (math.isinf(lower) and math.isinf(upper)):
             raise ValueError(f"lower: need lower <= upper, not both infinite, got ({lower}, {upper})")
         vals = self.at_nodes(fn)[:, 1:]
