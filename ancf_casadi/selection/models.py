@@ -157,8 +157,8 @@ def check_arguments(tol, rtol, quantity, section, max_elements, repeats, t_end, 
     _positive("min_dt", min_dt)
     if dt > t_end:
         raise ValueError(f"dt: must lie in (0, t_end = {t_end}], got {dt!r}")
-    if min_dt > dt:
-        raise ValueError(f"min_dt: must not exceed dt = {dt}, got {min_dt!r}")
+    if min_dt * (1 - 1e-9) > dt / 2:  # the step-doubling estimate needs the pair dt, dt / 2
+        raise ValueError(f"min_dt: must not exceed dt / 2 = {dt / 2:g} (the estimate halves dt), got {min_dt!r}")
     kinds = tuple(INTEGRATORS.values())
     if integrators is not None and (
         not isinstance(integrators, (tuple, list))

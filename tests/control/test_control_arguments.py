@@ -185,3 +185,13 @@ def test_an_unavailable_linear_solver_is_refused_when_the_problem_is_built(thick
         Identification(thick, points=(1.0,), options=IpoptOptions(linear_solver="ma57"))
     with pytest.raises(ValueError, match="^options.linear_solver: IPOPT cannot load 'ma57'"):
         OptimalControl(slew_model, (Control("u", -1.0, 1.0),), 5, 1.0, options=OcpOptions(linear_solver="ma57"))
+
+
+def test_path_bounds_and_quantity_are_checked_by_name(slew_model):
+    ocp = OptimalControl(slew_model, (Control("u", -1.0, 1.0),), 5, 1.0)
+    with pytest.raises(ValueError, match="^lower: expected a number"):
+        ocp.path(lambda x, v, mat: x[0], None, 1.0)
+    with pytest.raises(ValueError, match="^upper: expected a number"):
+        ocp.path(lambda x, v, mat: x[0], 0.0, "1")
+    with pytest.raises(ValueError, match="^fn: "):
+        ocp.path("x", 0.0, 1.0)

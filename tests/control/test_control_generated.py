@@ -207,8 +207,8 @@ def test_choose_model_arguments(data):
         with pytest.raises(ValueError, match=f"^{re.escape(str(exc).split(':')[0])}: "):
             ac.choose_model(model, **kwargs)
         return
-    t_end = kwargs["t_end"]
-    assert t_end is None or (math.isfinite(t_end) and 0 < kwargs["min_dt"] <= kwargs["dt"] <= t_end)
+    t_end, dt, min_dt = kwargs["t_end"], kwargs["dt"], kwargs["min_dt"]
+    assert t_end is None or (math.isfinite(t_end) and 0 < 2 * min_dt * (1 - 1e-9) <= dt <= t_end)
 
 
 def test_the_junk_values_include_the_issue_s_inputs():

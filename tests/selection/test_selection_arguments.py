@@ -29,7 +29,7 @@ def model():
         ({"rtol": 1e-3, "t_end": 1.0, "dt": -1e-3}, "dt: must be a positive number"),
         ({"rtol": 1e-3, "t_end": 1.0, "dt": 2.0}, "dt: must lie in"),
         ({"rtol": 1e-3, "t_end": 1.0, "min_dt": 0.0}, "min_dt: must be a positive number"),
-        ({"rtol": 1e-3, "t_end": 1.0, "dt": 1e-3, "min_dt": 1e-2}, "min_dt: must not exceed dt"),
+        ({"rtol": 1e-3, "t_end": 1.0, "dt": 1e-3, "min_dt": 1e-2}, "min_dt: must not exceed dt / 2"),
         ({"rtol": 1e-3, "t_end": 1.0, "integrators": ()}, "integrators: "),
         ({"rtol": 1e-3, "t_end": 1.0, "integrators": ("generalized_alpha",)}, "integrators: "),
     ],
