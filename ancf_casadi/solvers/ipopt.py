@@ -133,6 +133,9 @@ SINGULAR_FLOOR = 1e3
 RESIDUAL_CONTRAST = 1e-2
 
 
+BUILT_IN_LINEAR_SOLVER = "mumps"  # compiled into casadi's IPOPT: not probed
+
+
 def linear_solver_refusal(linear_solver: str) -> str | None:
     """Why IPOPT cannot use ``linear_solver`` here (None when it can): IPOPT loads the HSL solvers and
     Pardiso from a shared library at its first solve and only then says ``Invalid_Option``, so the check
@@ -152,10 +155,10 @@ def linear_solver_refusal(linear_solver: str) -> str | None:
 
 
 def check_linear_solver(key: str, linear_solver) -> None:
-    """A ValueError naming ``key`` when IPOPT cannot use ``linear_solver``."""
+    """A ValueError naming ``key`` when IPOPT cannot use ``linear_solver`` (the built-in one is not probed)."""
     if not isinstance(linear_solver, str) or not linear_solver:
         raise ValueError(f"{key}: the name of IPOPT's linear solver, got {linear_solver!r}")
-    why = linear_solver_refusal(linear_solver)
+    why = None if linear_solver == BUILT_IN_LINEAR_SOLVER else linear_solver_refusal(linear_solver)
     if why is not None:
         raise ValueError(f"{key}: {why}")
 
