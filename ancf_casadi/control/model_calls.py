@@ -40,6 +40,7 @@ class ForceBasis:
     axes: tuple[int, ...]
     matrix: np.ndarray
     dim: int
+    member: str | None = None  # the structure's member whose centreline coordinates ``at`` are
 
     @property
     def n(self) -> int:
@@ -55,28 +56,46 @@ class ForceBasis:
         per_point: dict[float, np.ndarray] = {}
         for x, a, ui in zip(self.at, self.axes, u, strict=True):
             per_point.setdefault(x, np.zeros(3))[a] += ui
-        return [PointForce(x, tuple(v[: self.dim])) for x, v in per_point.items()]
+        return [PointForce(x, tuple(v[: self.dim]), member=self.member) for x, v in per_point.items()]
 
 
-def point_forces(model, at: Sequence[float], axes: Sequence[int] | None = None) -> ForceBasis:
-    """Controls for force components at the centreline points ``at``: every axis of the beam's dimension
-    at every point (``axes=None``), or the listed axes at every point."""
+def _axes(name: str, axes, dim: int) -> tuple[int, ...]:
+    """The axes ``axes`` (None: all of the beam's ``dim``) as a tuple of integers in 0..dim-1."""
+    if axes is None:
+        return tuple(range(dim))
+    if isinstance(axes, (str, bytes)) or not isinstance(axes, (Sequence, np.ndarray)):
+        raise ValueError(f"{name}: a sequence of axes, got {axes!r}")
+    if not all(isinstance(a, (int, np.integer)) and not isinstance(a, bool) for a in axes):
+        raise ValueError(f"{name}: axes are integers, got {tuple(axes)!r}")
+    if not axes or any(a < 0 or a >= dim for a in axes):
+        raise ValueError(f"{name}: components must lie in 0..{dim - 1}, got {tuple(axes)}")
+    return tuple(int(a) for a in axes)
+
+
+def point_forces(
+    model, at: Sequence[float], axes: Sequence[int] | None = None, member: str | None = None
+) -> ForceBasis:
+    """Controls for force components at the centreline points ``at`` (of the structure's ``member``): every
+    axis of the beam's dimension at every point (``axes=None``), or the listed axes at every point."""
     dim = model.beam.dim
+    if isinstance(at, (str, bytes)) or not isinstance(at, (Sequence, np.ndarray)):
+        raise ValueError(f"at: a sequence of centreline coordinates, got {at!r}")
+    if not all(isinstance(a, (int, float, np.integer, np.floating)) and not isinstance(a, bool) for a in at):
+        raise ValueError(f"at: centreline coordinates are numbers, got {tuple(at)!r}")
+    model.dofs.member(member)  # a ValueError naming 'member' for a structure without one, or an unknown one
     at = tuple(float(a) for a in at)
     if not at:
         raise ValueError("at: needs at least one loaded point")
-    axes = tuple(range(dim)) if axes is None else tuple(int(a) for a in axes)
-    if not axes or any(a < 0 or a >= dim for a in axes):
-        raise ValueError(f"axes: components must lie in 0..{dim - 1}, got {axes}")
+    axes = _axes("axes", axes, dim)
     pts, axs, cols = [], [], []
     for x in at:
         for a in axes:
             unit = np.zeros(dim)
             unit[a] = 1.0
-            cols.append(PointForce(x, tuple(unit)).generalized_force(model.dofs)[model.free])
+            cols.append(PointForce(x, tuple(unit), member=member).generalized_force(model.dofs)[model.free])
             pts.append(x)
             axs.append(a)
-    return ForceBasis(tuple(pts), tuple(axs), np.column_stack(cols), dim)
+    return ForceBasis(tuple(pts), tuple(axs), np.column_stack(cols), dim, member)
 
 
 @dataclass(frozen=True)
@@ -109,15 +128,9 @@ def observe(model, at: Sequence[float], axes: Sequence[int] | None = None, membe
         raise ValueError("points: needs at least one observed point")
     if member is not None and not isinstance(member, str):
         raise ValueError(f"member: a member's name, got {member!r}")
-    if axes is not None and (isinstance(axes, (str, bytes)) or not isinstance(axes, (Sequence, np.ndarray))):
-        raise ValueError(f"components: a sequence of axes, got {axes!r}")
-    if axes is not None and not all(isinstance(a, (int, np.integer)) and not isinstance(a, bool) for a in axes):
-        raise ValueError(f"components: axes are integers, got {tuple(axes)!r}")
     dofs = model.dofs.member(member)
     dim = model.beam.dim
-    axes = tuple(range(dim)) if axes is None else tuple(int(a) for a in axes)
-    if not axes or any(a < 0 or a >= dim for a in axes):
-        raise ValueError(f"components: must lie in 0..{dim - 1}, got {axes}")
+    axes = _axes("components", axes, dim)
     u0 = model.u_fixed
     rows, offset = [], []
     for x in at:

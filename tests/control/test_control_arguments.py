@@ -195,3 +195,18 @@ def test_path_bounds_and_quantity_are_checked_by_name(slew_model):
         ocp.path(lambda x, v, mat: x[0], 0.0, "1")
     with pytest.raises(ValueError, match="^fn: "):
         ocp.path("x", 0.0, 1.0)
+
+
+def test_point_forces_and_shape_control_on_a_named_member():
+    model = _two_members()
+    with pytest.raises(ValueError, match="^member: "):
+        point_forces(model, (0.5,))
+    with pytest.raises(ValueError, match="^axes: axes are integers"):
+        point_forces(model, (0.5,), axes=("y",), member="b")
+    forces = point_forces(model, (0.5,), axes=(1,), member="b")
+    unit = ac.PointForce(0.5, (0.0, 1.0), member="b").generalized_force(model.dofs)[model.free]
+    np.testing.assert_array_equal(forces.matrix[:, 0], unit)
+    assert forces.loads([2.0]) == [ac.PointForce(0.5, (0.0, 2.0), member="b")]
+    shape = ShapeControl(model, forces, (0.5,), member="b")
+    ref = model.point(model.q_ref, 0.5, member="b")[0]
+    np.testing.assert_array_equal(shape.ref_positions, ref)

@@ -6,7 +6,6 @@ is reproducible; the whole file takes about 20 s on one core."""
 import math
 import re
 
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -209,7 +208,3 @@ def test_choose_model_arguments(data):
         return
     t_end, dt, min_dt = kwargs["t_end"], kwargs["dt"], kwargs["min_dt"]
     assert t_end is None or (math.isfinite(t_end) and 0 < 2 * min_dt * (1 - 1e-9) <= dt <= t_end)
-
-
-def test_the_junk_values_include_the_issue_s_inputs():
-    assert JUNK.example is not None and np.isnan(float("nan"))  # the strategy builds
