@@ -83,7 +83,12 @@ def from_description(desc: Mapping) -> Model:
         if key not in desc:
             raise ValueError(f"{key}: the description needs a {key!r} entry")
     b = desc["beam"]
-    if not isinstance(b, Beam):
+    if not isinstance(b, (Beam, Mapping)):
+        raise ValueError(f"beam: a mapping with length, height and width, or a Beam, got {b!r}")
+    if isinstance(b, Mapping):
+        for key in ("length", "height", "width"):
+            if key not in b:
+                raise ValueError(f"beam.{key}: the beam description needs a {key!r} entry")
         b = Beam(b.get("element", "ne"), b["length"], b["height"], b["width"], b.get("elements", 10))
     return Model(b, desc["material"], desc.get("constraints", ()), desc.get("loads", ()))
 

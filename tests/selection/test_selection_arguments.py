@@ -37,3 +37,15 @@ def model():
 def test_choose_model_refuses_bad_arguments_by_name(model, kwargs, match):
     with pytest.raises(ValueError, match=f"^{match}"):
         ac.choose_model(model, **kwargs)
+
+
+@pytest.mark.parametrize(
+    "desc, match",
+    [
+        ({"beam": 1.0, "material": None}, "beam: a mapping"),
+        ({"beam": {"length": 1.0, "height": 0.1}, "material": None}, "beam.width: "),
+    ],
+)
+def test_a_description_names_the_missing_beam_entry(desc, match):
+    with pytest.raises(ValueError, match=f"^{match}"):
+        ac.choose_model(desc, rtol=1e-3)
