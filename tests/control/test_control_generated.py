@@ -177,6 +177,17 @@ def test_shape_control_arguments(thick, data):
     assert res is None or isinstance(res.success, bool)  # a solve capped at 3 iterations says its status
 
 
+@SETTINGS
+@given(data=st.data())
+def test_point_forces_arguments(thick, data):
+    key = data.draw(st.sampled_from(["at", "axes", "member"]), label="argument")
+    value = data.draw(st.one_of(JUNK, st.lists(st.integers(-1, 2), min_size=1, max_size=2).map(tuple)), label=key)
+    kwargs = {"at": (1.0,), key: value}
+    basis = outcome(key, lambda: point_forces(thick, **kwargs))
+    if basis is not None:
+        assert basis.matrix.shape == (thick.n_free, basis.n) and basis.n >= 1
+
+
 SELECTION_VALID = {
     "tol": None,
     "rtol": 1e-3,
