@@ -1,7 +1,9 @@
 """The ``ancf-casadi`` command line: list elements, run studies, solve scene files.
 
 User errors print one line on stderr naming the offending key or value and exit with status 2, having
-written nothing; a solver that does not converge exits with status 1 and says its status.
+written nothing; a solver that does not converge exits with status 1 and says its status; a converged
+result that is not what was asked (a missed tolerance, unstable states on a path) exits with status 3 and
+says why (:mod:`ancf_casadi.app.report`).  ``solve`` ends with its status and headline figure on one line.
 """
 
 from __future__ import annotations
@@ -19,11 +21,12 @@ import numpy as np
 from ancf_casadi.app.auto import AutoModel
 from ancf_casadi.app.auto import apply as apply_choice
 from ancf_casadi.app.outdir import OutError, check_out
+from ancf_casadi.app.report import EXIT_HELP, choice_doubts, dumps, exit_code, headline, path_doubts, static_doubts
 from ancf_casadi.app.study_command import cmd_study
 from ancf_casadi.elements import ELEMENTS
 from ancf_casadi.model.points import pad3, point
 from ancf_casadi.results.pictures import PictureOptions, frame_indices, write_outputs
-from ancf_casadi.results.records import summary
+from ancf_casadi.results.records import strict_json, summary
 from ancf_casadi.results.solution import StaticSolution
 from ancf_casadi.status import SolveError, Status
 
@@ -38,7 +41,7 @@ def _fail(message: str, code: int = 2) -> int:
 def cmd_elements(args) -> int:
     rows = [e.summary() for e in ELEMENTS.values()]
     if args.json:
-        print(json.dumps(rows, indent=2))
+        print(json.dumps(strict_json(rows)[0], indent=2, allow_nan=False))
         return 0
     for r in rows:
         print(
@@ -122,11 +125,10 @@ def _run_dynamic(
     if pics is not None and (pics.animate or pics.vtk):
         frames = frame_indices(len(tr.t), pics.max_frames)
         _draw(out, m, [tr.q(k) for k in frames], tr.t[frames], "dynamic", pics, "")
-    _write_result(out, result, caught, chosen)
     if not tr.ok:
         sys.stderr.write(f"ancf-casadi: integration stopped: {result['message']}\n")
-        return 1
-    return 0
+    doubts = _write_result(out, result, caught, chosen, choice_doubts(chosen) if tr.ok else [], "dynamic", m.beam.dim)
+    return exit_code(tr.ok, doubts)
 
 
 def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str) -> None:
@@ -156,16 +158,33 @@ def _picture_options(args, analysis) -> PictureOptions:
     )
 
 
-def _write_result(out: Path, result: dict, caught: list, chosen: dict | None = None) -> None:
+def _write_result(
+    out: Path,
+    result: dict,
+    caught: list,
+    chosen: dict | None = None,
+    doubts: list[str] | None = None,
+    kind: str | None = None,
+    dim: int = 2,
+) -> list[str]:
+    """Write ``result.json`` (strict JSON), print its warnings on stderr, its path and headline on stdout;
+    the warnings about the result itself (``doubts``, which make the exit status 3)."""
     if chosen is not None:
         result["model"] = chosen
         result["estimated_error"] = {"value": chosen["estimated_error"], "refers_to": chosen.get("quantity", "tip")}
-    result["warnings"] = list(dict.fromkeys([*result.get("warnings", []), *(str(w.message) for w in caught)]))
+    doubts = list(doubts or [])
+    result["warnings"] = [*result.get("warnings", []), *doubts, *(str(w.message) for w in caught)]
+    _, notes = dumps(result)
+    doubts += notes
+    result["warnings"] = list(dict.fromkeys([*result["warnings"], *notes]))  # a doubt may repeat a sanity warning
+    text, _ = dumps(result)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "result.json").write_text(json.dumps(result, indent=2))
+    (out / "result.json").write_text(text)
     for w in result["warnings"]:
         sys.stderr.write(f"ancf-casadi: warning: {w}\n")
     print(out / "result.json")
+    print(headline(kind, result, dim))
+    return doubts
 
 
 def _failed_record(model, status: Status, detail: str) -> dict:
@@ -243,11 +262,10 @@ def _run_path(
     m = scene.model
     title = f"{m.beam.element.name}, {m.beam.n_elements} elements, {path.method} path"
     _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pics or PictureOptions(), title)
-    _write_result(out, result, caught, chosen)
     if not path.status.ok:
         sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
-        return 1
-    return 0
+    doubts = [*choice_doubts(chosen), *path_doubts(rows)] if path.status.ok else []
+    return exit_code(path.status.ok, _write_result(out, result, caught, chosen, doubts, "path", m.beam.dim))
 
 
 def _run_static(
@@ -276,8 +294,9 @@ def _run_static(
         result |= {"max_strain": sol.max_strain, "stable": sol.stable, "warnings": list(sol.warnings)}
     title = f"{sol.model.beam.element.name}, {sol.model.beam.n_elements} elements, λ = {sol.lam:g}"
     _draw(out, sol.model, [sol.q], None, "static", pics or PictureOptions(), title)
-    _write_result(out, result, caught, chosen)
-    return code
+    doubts = choice_doubts(chosen) + static_doubts(result) if code == 0 else []
+    doubts = _write_result(out, result, caught, chosen, doubts, "static", sol.model.beam.dim)
+    return exit_code(code == 0, doubts)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -292,7 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="ancf-out")
     p.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
     p.set_defaults(func=cmd_study)
-    p = sub.add_parser("solve", help="run a scene file")
+    p = sub.add_parser("solve", help="run a scene file", description="Run a scene file.", epilog=EXIT_HELP)
     p.add_argument("scene")
     p.add_argument("--tol", type=float, help="choose element and mesh so that the tip's estimated error is below TOL m")
     p.add_argument("--rtol", type=float, help="the same, relative to the tip displacement")

@@ -56,3 +56,24 @@ def summary(model: Model, q, status, detail: str = "", x: float | None = None, m
         "n_elements": model.beam.n_elements,
         "nodes": node_positions(model.dofs, q),
     } | ({} if member is None else {"member": member})
+
+
+def strict_json(value, where: str = "") -> tuple[object, list[str]]:
+    """``value`` with every number that is not finite (NaN, +-inf) replaced by None, so that strict JSON
+    parsers read it, and the dotted keys (``model.candidates[2].estimated_error``) of what was replaced."""
+    if isinstance(value, dict):
+        out, replaced = {}, []
+        for k, v in value.items():
+            out[k], sub = strict_json(v, f"{where}.{k}" if where else str(k))
+            replaced += sub
+        return out, replaced
+    if isinstance(value, (list, tuple)):
+        items = [strict_json(v, f"{where}[{i}]") for i, v in enumerate(value)]
+        return [v for v, _ in items], [key for _, sub in items for key in sub]
+    if isinstance(value, np.ndarray):
+        return strict_json(value.tolist(), where)
+    if isinstance(value, (float, np.floating)) and not np.isfinite(value):
+        return None, [where]
+    if isinstance(value, np.generic):
+        return value.item(), []
+    return value, []

@@ -233,7 +233,7 @@ ERROR_LINE = re.compile(
 
 def check_outcome(code: int, stderr: str, out: Path) -> None:
     """The promised behaviour for any scene."""
-    assert code in (0, 1, 2), (code, stderr)
+    assert code in (0, 1, 2, 3), (code, stderr)
     assert "Traceback" not in stderr, stderr
     if code == 2:
         lines = stderr.strip().splitlines()
@@ -252,7 +252,13 @@ def check_outcome(code: int, stderr: str, out: Path) -> None:
         "time_limit",
         "step_limit",
     )
-    assert (result["status"] == "converged") == (code == 0), (code, result["status"])
+    assert (result["status"] == "converged") == (code in (0, 3)), (code, result["status"])
+    assert (code == 3) <= bool(result["warnings"]), "exit 3 says why, in result.json's warnings"
+    json.loads((out / "result.json").read_text(), parse_constant=_refuse_constant)  # strict JSON
+
+
+def _refuse_constant(name: str):
+    raise ValueError(f"result.json holds {name}, which strict JSON parsers reject")
 
 
 @pytest.mark.parametrize(("kind", "text"), _cases(60))

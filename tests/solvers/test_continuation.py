@@ -131,7 +131,8 @@ def test_path_scene_from_the_command_line(tmp_path):
 def test_snapthrough_scene_with_preload_and_monitor(tmp_path):
     scene = Path(rollup.__file__).parent / "scenes" / "snapthrough_ne20.toml"
     res = run_cli("solve", scene, "--out", tmp_path)
-    assert res.returncode == 0, res.stderr
+    assert res.returncode == 3, res.stderr  # converged, with a warning: the unstable branch
+    assert "unstable equilibria" in res.stderr
     with (tmp_path / "path.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     lam = np.array([float(r["lambda"]) for r in rows])
