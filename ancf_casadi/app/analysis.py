@@ -73,9 +73,12 @@ def _dynamic(d: dict) -> DynamicAnalysis:
     adaptive = Adaptive(tol=_number(d, "adaptive_tol")) if "adaptive_tol" in d else None
     damping = None
     if "rayleigh_mass" in d or "rayleigh_stiffness" in d:
-        damping = Rayleigh(
-            _number(d, "rayleigh_mass", 0.0, positive=False), _number(d, "rayleigh_stiffness", 0.0, positive=False)
-        )
+        try:
+            damping = Rayleigh(
+                _number(d, "rayleigh_mass", 0.0, positive=False), _number(d, "rayleigh_stiffness", 0.0, positive=False)
+            )
+        except ValueError as exc:  # Rayleigh's fields are mass and stiffness: "mass: must not be negative"
+            raise SceneError(f"analysis.rayleigh_{exc}") from None
     try:
         halvings = check_halvings(d.get("halvings", 0))
     except ValueError as exc:

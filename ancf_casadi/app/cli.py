@@ -208,11 +208,14 @@ def cmd_solve(args) -> int:
         except ValueError as exc:
             return _fail(str(exc))
         request = scene.auto
+        if args.tol is not None and args.rtol is not None:
+            return _fail(f"--tol/--rtol: give one of them, not both (got {args.tol!r} and {args.rtol!r})")
         if args.tol is not None or args.rtol is not None:
             try:
-                request = AutoModel(args.tol, args.rtol, scene.auto.quantity if scene.auto else "tip")
+                tol, rtol = _flag_number(args.tol, "tol"), _flag_number(args.rtol, "rtol")
+                request = AutoModel(tol, rtol, scene.auto.quantity if scene.auto else "tip")
             except ValueError as exc:
-                return _fail(str(exc))
+                return _fail(f"--{exc}")  # the flag's name: "--tol: must be a positive number, got nan"
         chosen = None
         if request is not None:
             try:
@@ -237,6 +240,17 @@ def cmd_solve(args) -> int:
             _write_result(out, _failed_record(scene.model, Status.SOLVER_ERROR, f"internal error: {exc}"), caught)
             sys.stderr.write(f"ancf-casadi: internal error ({type(exc).__name__}): {_first_line(exc)}\n")
             return 1
+
+
+def _flag_number(text: str | None, name: str) -> float | None:
+    """The number of a ``--tol``/``--rtol`` flag, read here (not by argparse) so that a bad one is a one-line
+    error naming the flag."""
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"{name}: must be a positive number, got {text!r}") from None
 
 
 def _first_line(exc: BaseException) -> str:
@@ -313,8 +327,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("solve", help="run a scene file", description="Run a scene file.", epilog=EXIT_HELP)
     p.add_argument("scene")
-    p.add_argument("--tol", type=float, help="choose element and mesh so that the tip's estimated error is below TOL m")
-    p.add_argument("--rtol", type=float, help="the same, relative to the tip displacement")
+    p.add_argument("--tol", help="choose element and mesh so that the tip's estimated error is below TOL m")
+    p.add_argument("--rtol", help="the same, relative to the tip displacement")
     p.add_argument("--out", default="ancf-out")
     p.add_argument("--no-png", action="store_true", help="do not draw shape.png (shape.csv is always written)")
     p.add_argument("--path-shapes", action="store_true", help="path: path_shapes.csv, the centreline at every point")

@@ -226,8 +226,8 @@ def _cases(n: int, seed: int = 20261214, bases: dict | None = None):
 
 
 ERROR_LINE = re.compile(
-    r"^ancf-casadi: error: (scene|beam|member|joint|material|constraint|load|preload|analysis|model|out|tol|rtol)"
-    r"\S*: \S"
+    r"^ancf-casadi: error: (scene|beam|member|joint|material|constraint|load|preload|analysis|model|out|tol|rtol"
+    r"|--tol|--rtol)\S*: \S"
 )
 
 

@@ -121,3 +121,25 @@ def test_help_documents_the_exit_statuses():
     assert code == 0
     for code in ("0 converged", "1 the solver", "2 bad input", "3 converged with warnings"):
         assert code in " ".join(text.split()), text
+
+
+@pytest.mark.parametrize(
+    ("flags", "start"),
+    [
+        (["--tol=nan"], "ancf-casadi: error: --tol: must be a positive number, got nan"),
+        (["--rtol=-1"], "ancf-casadi: error: --rtol: must be a positive number, got -1.0"),
+        (["--tol=abc"], "ancf-casadi: error: --tol: must be a positive number, got 'abc'"),
+        (["--tol=1e-3", "--rtol=1e-3"], "ancf-casadi: error: --tol/--rtol: give one of them, not both"),
+    ],
+)
+def test_bad_tolerance_flags_are_one_line_errors_naming_the_flag(tmp_path, flags, start):
+    """They used to name ``tol`` (a scene key that is not there), or print argparse's usage block."""
+    code, _, stderr, _ = solve(tmp_path, SCENES / "table2_ne10.toml", *flags)
+    assert code == 2 and stderr.startswith(start) and len(stderr.strip().splitlines()) == 1, stderr
+
+
+def test_negative_rayleigh_damping_is_refused_by_its_key(tmp_path):
+    """A negative ``rayleigh_mass`` used to escape as a ValueError traceback (found by the generated suite)."""
+    text = short("pendulum_ne10.toml") + "rayleigh_mass = -1.0\n"
+    code, _, stderr, _ = solve(tmp_path, text)
+    assert code == 2 and stderr.startswith("ancf-casadi: error: analysis.rayleigh_mass: "), stderr
