@@ -131,10 +131,10 @@ def _run_dynamic(
     return exit_code(tr.ok, doubts)
 
 
-def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str) -> None:
+def _draw(out: Path, model, qs, keys, kind: str, pics: PictureOptions, title: str, stable=None) -> None:
     """The pictures of a run (:mod:`ancf_casadi.results.pictures`); one that fails is a warning, never a status."""
     try:
-        _, lines = write_outputs(out, model, qs, keys, kind, pics, title)
+        _, lines = write_outputs(out, model, qs, keys, kind, pics, title, stable)
     except Exception as exc:  # noqa: BLE001 - drawing must not change the outcome of a solve
         lines = [f"pictures: not written ({type(exc).__name__}: {_first_line(exc)})"]
     for line in lines:
@@ -275,7 +275,8 @@ def _run_path(
             )
     m = scene.model
     title = f"{m.beam.element.name}, {m.beam.n_elements} elements, {path.method} path"
-    _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pics or PictureOptions(), title)
+    pictures = pics or PictureOptions()
+    _draw(out, m, [m.full(p.x) for p in path.points], path.lams, "path", pictures, title, [r["stable"] for r in rows])
     if not path.status.ok:
         sys.stderr.write(f"ancf-casadi: path stopped: {result['message']}\n")
     doubts = [*choice_doubts(chosen), *path_doubts(rows)] if path.status.ok else []

@@ -59,7 +59,7 @@ def path_doubts(rows: list[dict]) -> list[str]:
         return []
     return [
         f"path: {len(unstable)} of {len(rows)} points are unstable equilibria (lambda between {min(unstable):.4g} "
-        f"and {max(unstable):.4g}); path.csv marks them stable = false"
+        f"and {max(unstable):.4g}); path.csv marks them stable = false, shape.png draws them dotted"
     ]
 
 

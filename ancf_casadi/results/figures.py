@@ -149,8 +149,9 @@ def _limits(ax, pts: np.ndarray, i: int, j: int) -> None:
     ax.grid(True, lw=0.4, alpha=0.5)
 
 
-def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_element: int = 8) -> Path:
-    """``path`` (PNG): the centrelines of ``qs`` over the reference; with ``lams``, coloured by load factor."""
+def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_element: int = 8, stable=None) -> Path:
+    """``path`` (PNG): the centrelines of ``qs`` over the reference; with ``lams``, coloured by load factor,
+    and with ``stable`` (a flag per shape) the unstable equilibria dotted."""
     from ancf_casadi.results.plotting import pyplot
 
     plt = pyplot()
@@ -171,6 +172,9 @@ def draw_shapes(path: Path, model: Model, qs, lams=None, title: str = "", per_el
         for k, s in enumerate(drawn):
             if lams is None:
                 ax.plot(s[:, i], s[:, j], "-", color="C0", lw=2.0, label="deformed" if k == 0 else "_nolegend_")
+            elif stable is not None and not stable[k]:
+                first = k == min(m for m, ok in enumerate(stable) if not ok)
+                ax.plot(s[:, i], s[:, j], ":", color=cmap(norm(lams[k])), lw=1.8, label="unstable" if first else None)
             else:
                 ax.plot(s[:, i], s[:, j], "-", color=cmap(norm(lams[k])), lw=1.8)
         q_marks = model.q_ref + f * (qs[-1] - model.q_ref)

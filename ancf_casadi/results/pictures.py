@@ -127,13 +127,21 @@ def write_vtk_series(out: Path, model: Model, times, qs, name: str = "frames", p
 
 # ---- the command line's outputs -------------------------------------------------------------------------
 def write_outputs(
-    out: Path, model: Model, qs, keys=None, kind: str = "static", options: PictureOptions | None = None, title: str = ""
+    out: Path,
+    model: Model,
+    qs,
+    keys=None,
+    kind: str = "static",
+    options: PictureOptions | None = None,
+    title: str = "",
+    stable=None,
 ) -> tuple[list[Path], list[str]]:
     """Write the pictures of a run into ``out``: (files written, warning lines).  Never raises: a picture
     that fails becomes a warning, so that drawing never changes the outcome of a solve.
 
     ``kind`` is ``"static"`` (one state in ``qs``), ``"path"`` (``keys`` the load factors) or
-    ``"dynamic"`` (``keys`` the times).  ``shape.csv`` is the last state (static result, path end point);
+    ``"dynamic"`` (``keys`` the times); ``stable`` (a flag per state of a path) draws the unstable ones
+    dotted, one of them at least.  ``shape.csv`` is the last state (static result, path end point);
     a state that is not finite (a diverged solve) is not drawn.
     """
     opt = options or PictureOptions()
@@ -141,6 +149,7 @@ def write_outputs(
     keys = [0.0] * len(qs) if keys is None else [float(k) for k in keys]
     keep = [k for k, q in enumerate(qs) if np.all(np.isfinite(q))]
     qs, keys = [qs[k] for k in keep], [keys[k] for k in keep]
+    flags = None if stable is None else [bool(stable[k]) for k in keep]
     written: list[Path] = []
     warned: list[str] = []
     missing: list[str] = []
@@ -170,9 +179,22 @@ def write_outputs(
         if kind == "path":  # six shapes along the path; the unloaded start only if it is not the reference
             start = 0 if np.abs(qs[0] - model.q_ref).max() > 1e-9 * model.beam.length or len(qs) == 1 else 1
             picked = [start + int(k) for k in frame_indices(len(qs) - start, 6)]
+            unstable = [k for k, ok in enumerate(flags or []) if not ok]
+            if unstable and not any(k in unstable for k in picked):  # show the unstable branch
+                picked = sorted({*picked, unstable[len(unstable) // 2]})
         lams = [keys[k] for k in picked] if kind == "path" else None
+        shown = [flags[k] for k in picked] if flags is not None and kind == "path" else None
         attempt(
-            "shape.png", True, figures.draw_shapes, out / "shape.png", model, [qs[k] for k in picked], lams, title, pe
+            "shape.png",
+            True,
+            figures.draw_shapes,
+            out / "shape.png",
+            model,
+            [qs[k] for k in picked],
+            lams,
+            title,
+            pe,
+            shown,
         )
     frames = [int(k) for k in frame_indices(len(qs), opt.max_frames)]
     f_keys, f_qs = [keys[k] for k in frames], [qs[k] for k in frames]

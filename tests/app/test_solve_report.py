@@ -143,3 +143,28 @@ def test_negative_rayleigh_damping_is_refused_by_its_key(tmp_path):
     text = short("pendulum_ne10.toml") + "rayleigh_mass = -1.0\n"
     code, _, stderr, _ = solve(tmp_path, text)
     assert code == 2 and stderr.startswith("ancf-casadi: error: analysis.rayleigh_mass: "), stderr
+
+
+def test_unstable_states_of_a_path_are_drawn_dotted(tmp_path, monkeypatch):
+    """shape.png used to draw the unstable branch like the stable one; now the unstable states are dotted,
+    and one is among the six shapes drawn even when the even sampling would miss it."""
+    pytest.importorskip("matplotlib")
+    from matplotlib.axes import Axes
+    from models import elastica
+
+    from ancf_casadi.results.pictures import PictureOptions, write_outputs
+
+    styles: list[str] = []
+    plot = Axes.plot
+
+    def recording(self, *args, **kwargs):
+        styles.extend(a for a in args if isinstance(a, str))
+        return plot(self, *args, **kwargs)
+
+    monkeypatch.setattr(Axes, "plot", recording)
+    m = elastica("ne", 2, 1.0)
+    qs = [m.q_ref * (1 + 0.01 * k) for k in range(20)]
+    stable = [k != 4 for k in range(20)]  # one unstable state, which six evenly spaced shapes miss
+    _, lines = write_outputs(tmp_path, m, qs, [k / 19 for k in range(20)], "path", PictureOptions(), "", stable)
+    assert not lines, lines
+    assert styles.count(":") == 1 and styles.count("-") >= 6, styles
