@@ -52,6 +52,9 @@ class DynamicAnalysis:
     halvings: int = 0  # a failed fixed step is split at most this many times (simulate's ``halvings``)
 
 
+# the smallest scaled local error an adaptive step can be asked for: round-off in the error estimate (the
+# difference of two solutions of size 1) is about 1e-16 times the condition of the step's Newton matrix
+MIN_ADAPTIVE_TOL = 1e-12
 _DYNAMIC = ("kind", "t_end", "dt", "integrator", "adaptive_tol", "rayleigh_mass", "rayleigh_stiffness", "halvings")
 DYNAMIC_KEYS = set(_DYNAMIC) | integrator_options()
 
@@ -70,7 +73,15 @@ def _dynamic(d: dict) -> DynamicAnalysis:
         integ = integrator_from_options(name, {k: d[k] for k in integrator_options() if k in d})
     except ValueError as exc:
         raise under("analysis", exc, {}) from None
-    adaptive = Adaptive(tol=_number(d, "adaptive_tol")) if "adaptive_tol" in d else None
+    adaptive = None
+    if "adaptive_tol" in d:
+        tol = _number(d, "adaptive_tol")
+        if tol < MIN_ADAPTIVE_TOL:  # the step shrinks until the solve breaks down: refuse it here
+            raise SceneError(
+                f"analysis.adaptive_tol: a scaled local error below {MIN_ADAPTIVE_TOL:g} cannot be met in double "
+                f"precision, got {tol!r}"
+            )
+        adaptive = Adaptive(tol=tol)
     damping = None
     if "rayleigh_mass" in d or "rayleigh_stiffness" in d:
         try:

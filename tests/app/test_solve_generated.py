@@ -12,7 +12,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from test_fuzz import check_outcome, run_in_process
 
@@ -54,6 +54,10 @@ ANALYSIS_KEYS = {
 VALUES = st.sampled_from(
     [-1, 0, 1, 3, -1.0e-3, 0.0, 1.0e-30, 1.0e-3, 0.5, 2.0, 1.0e300, "abc", "", "load", "newton", "rk4", True, [], [1.0]]
 )
+# the same for a dynamic run, without the moderate positive values that would make it seconds long
+DYNAMIC_VALUES = st.sampled_from(
+    [-1, 0, -1.0e-3, 0.0, 1.0e-30, 1.0e-3, 0.002, 1.0e300, "abc", "", "rk4", "hht", True, [], [1.0]]
+)
 # a value of a [model] key: valid tolerances are rare, since each one runs a model selection
 MODEL_VALUES = st.sampled_from([-1.0, 0, 1.0e300, "tip", "history", "x", True, False, [], 1.0e-30, 1.0e-1])
 FLAG_VALUES = st.sampled_from(["-1", "0", "-0.0", "nan", "inf", "-inf", "1e400", "1e300", "abc", "", "1e-40"])
@@ -85,6 +89,7 @@ def _run(text: str, *flags: str) -> tuple[int, str, dict | None]:
         out = tmp / "out"
         code, _, stderr = run_in_process(["solve", str(tmp / "scene.toml"), "--out", str(out), "--no-png", *flags])
         check_outcome(code, stderr, out)
+        event(f"exit {int(code)}")  # the mix of outcomes, in --hypothesis-show-statistics
         result = json.loads((out / "result.json").read_text()) if code != 2 else None
         return code, stderr, result
     finally:
@@ -127,11 +132,12 @@ def test_generated_tolerance_flags(tol, rtol):
 @settings(**(COMMON | {"max_examples": 35}), suppress_health_check=COMMON_HC)
 @given(
     kind=st.sampled_from(sorted(ANALYSES)),
-    changes=st.lists(st.tuples(st.integers(0, 7), VALUES), min_size=1, max_size=2),
+    changes=st.lists(st.tuples(st.integers(0, 7), VALUES, DYNAMIC_VALUES), min_size=1, max_size=2),
 )
 def test_generated_analysis_tables(kind, changes):
     analysis = dict(ANALYSES[kind])
-    for index, value in changes:
+    for index, any_value, dynamic_value in changes:
+        value = dynamic_value if kind == "dynamic" else any_value
         analysis[ANALYSIS_KEYS[kind][index]] = value
     code, stderr, result = _run(_scene(analysis))
     if code == 2:

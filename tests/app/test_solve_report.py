@@ -168,3 +168,11 @@ def test_unstable_states_of_a_path_are_drawn_dotted(tmp_path, monkeypatch):
     _, lines = write_outputs(tmp_path, m, qs, [k / 19 for k in range(20)], "path", PictureOptions(), "", stable)
     assert not lines, lines
     assert styles.count(":") == 1 and styles.count("-") >= 6, styles
+
+
+def test_an_adaptive_tolerance_below_round_off_is_refused_by_its_key(tmp_path):
+    """``adaptive_tol = 1e-30`` used to end as an "internal error" from the sparse solver (found by the
+    generated suite); 1e-12 is the documented floor."""
+    text = short("pendulum_ne10.toml") + "adaptive_tol = 1.0e-30\n"
+    code, _, stderr, _ = solve(tmp_path, text)
+    assert code == 2 and stderr.startswith("ancf-casadi: error: analysis.adaptive_tol: "), stderr
