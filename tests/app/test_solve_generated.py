@@ -14,7 +14,7 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-from test_fuzz import check_outcome, run_in_process
+from scenes import check_outcome, run_in_process
 
 # a small planar cantilever (NE, 4 elements, 10 N at the tip); its model selection takes about a second
 SCENE = """

@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 import pytest
-from test_fuzz import check_outcome, run_in_process
+from scenes import check_outcome, run_in_process
 
 import ancf_casadi
 
