@@ -218,10 +218,12 @@ def cmd_solve(args) -> int:
                 return _fail(f"--{exc}")  # the flag's name: "--tol: must be a positive number, got nan"
         chosen = None
         if request is not None:
+            # the refusal names what asked for the choice: the flag, or the scene's [model] table
+            source = "--tol" if args.tol is not None else "--rtol" if args.rtol is not None else "model"
             try:
                 scene, chosen = apply_choice(scene, request)
             except ValueError as exc:
-                return _fail(f"model: {exc}")
+                return _fail(f"{source}: {exc}")
         try:
             x0 = scene.start()
         except SolveError as exc:

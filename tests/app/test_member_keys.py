@@ -90,6 +90,7 @@ def test_rtol_on_a_member_scene_is_refused_as_a_structure(tmp_path):
     assert code == 2, stderr
     assert "has no members" not in stderr
     assert "a Structure of members is not supported" in stderr, stderr
+    assert stderr.startswith("ancf-casadi: error: --rtol: "), stderr  # the flag the user gave
     assert not (tmp_path / "out").exists()
 
 
