@@ -3,11 +3,13 @@
 On a terminal: a bar redrawn in place.  Elsewhere (a file, a pipe, a CI log): one plain line every
 ``interval_s`` seconds with the count, the elapsed time and an estimate of the time left, so that a long run
 is never silent; a run that ends before the first interval prints nothing.  ``enabled=False`` silences it.
+:class:`Heartbeat` covers the steps between two of its lines that are long themselves.
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -56,3 +58,61 @@ class Progress:
             sys.stderr.flush()
             self._last = now
             self._lines += 1
+
+
+class _Stamped:
+    """A text stream that records when it was last written to (the rest is the stream's own)."""
+
+    def __init__(self, stream) -> None:
+        self.stream = stream
+        self.last = time.perf_counter()
+
+    def write(self, text: str) -> int:
+        self.last = time.perf_counter()
+        return self.stream.write(text)
+
+    def __getattr__(self, name: str):
+        return getattr(self.stream, name)
+
+
+@dataclass
+class Heartbeat:
+    """``with Heartbeat("study slew"):`` a line ``study slew: running, 35 s`` on stderr whenever nothing has
+    been written there for ``interval_s`` seconds, so that a run whose single steps are long (one IPOPT
+    solve of an optimal control, one integration) is never silent either.  The lines of :class:`Progress`
+    and any other writes to ``sys.stderr`` inside the block count: no heartbeat follows them closer than
+    ``interval_s``.  Inside the block ``sys.stderr`` is a thin wrapper of the stream it was (restored on
+    exit); a thread waits and writes."""
+
+    label: str
+    interval_s: float = 5.0
+    enabled: bool = True
+    beats: int = field(default=0, init=False)
+
+    def __enter__(self) -> Heartbeat:
+        self.start = time.perf_counter()
+        if not self.enabled:
+            return self
+        self._saved = sys.stderr
+        self._stream = _Stamped(sys.stderr)
+        sys.stderr = self._stream
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, name=f"heartbeat {self.label}", daemon=True)
+        self._thread.start()
+        return self
+
+    def _beat(self) -> None:
+        stream = self._stream
+        while not self._stop.wait(max(0.01, stream.last + self.interval_s - time.perf_counter())):
+            now = time.perf_counter()
+            if now - stream.last >= self.interval_s:
+                stream.write(f"{self.label}: running, {now - self.start:.0f} s\n")
+                stream.flush()
+                self.beats += 1
+
+    def __exit__(self, *exc) -> None:
+        if not self.enabled:
+            return
+        self._stop.set()
+        self._thread.join()
+        sys.stderr = self._saved

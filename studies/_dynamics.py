@@ -132,6 +132,16 @@ def tip_history(tr) -> np.ndarray:
     return q @ S.T
 
 
+def headline(results: dict) -> str:
+    """The final tip of every element's trajectory (a study's ``{"trajectories": {element: Trajectory}}``)."""
+    parts = []
+    for el, tr in results["trajectories"].items():
+        tip = tip_history(tr)[-1]
+        parts.append(f"{el} ({', '.join(f'{v:.4f}' for v in tip)})")
+    t_end = max(float(tr.t[-1]) for tr in results["trajectories"].values())
+    return f"tip at t = {t_end:g} s: " + ", ".join(parts) + " m"
+
+
 def rows_of(trajectories: dict) -> list[dict]:
     """The CSV rows (``COLUMNS``) of every trajectory: ``Trajectory.rows()`` with the tips of :func:`tip_history`."""
     rows = []

@@ -54,5 +54,9 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     return dyn.save_trajectories(NAME, out_dir, trajs, results["summary"], "pendulum", energy)
 
 
+def headline(results: dict) -> str:
+    return dyn.headline(results)
+
+
 if __name__ == "__main__":
     raise SystemExit(study_main(__import__(__name__)))

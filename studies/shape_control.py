@@ -144,6 +144,13 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     return {"rows": rows, "shapes": shapes, "export": export, "total_s": time.perf_counter() - t_all}
 
 
+def headline(results: dict) -> str:
+    """The largest distance of a tip from its target, over every case."""
+    rows = results["rows"]
+    worst = max(float(r["target_error"]) for r in rows)
+    return f"largest tip distance from its target {worst:.1e} m over {len(rows)} cases"
+
+
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     summary = {"cases": results["rows"], "export": results["export"], "total_s": results["total_s"]}

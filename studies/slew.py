@@ -189,6 +189,13 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     return {"rows": rows, "summary": summary, "_plot": hists}
 
 
+def headline(results: dict) -> str:
+    """The optimum's residual vibration, and how many times the rigid torques' is larger."""
+    summary = results["summary"]
+    ratios = ", ".join(f"{k.replace('_', '-')} {v:.3g}x" for k, v in summary["ratio_to_optimal"].items())
+    return f"optimal slew: residual tip vibration {summary['optimal']['residual_vibration_m']:.2e} m ({ratios} that)"
+
+
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])

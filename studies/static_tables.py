@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -175,6 +176,18 @@ def run_table(
                 bar.advance(f"{element} n={n} {clamp.value}")
     res.total_s = time.perf_counter() - t_all
     return res
+
+
+def headline(res: TableResults) -> str:
+    """The largest difference of the tip from the paper's printed value, and where."""
+    rows = [r for r in res.rows if math.isfinite(r["abs_error"])]
+    if not rows:
+        return "no row has a printed value"
+    worst = max(rows, key=lambda r: r["abs_error"])
+    label = ac.get_element(worst["element"]).label
+    return (
+        f"largest |ours - paper| {worst['abs_error']:.1e} m ({label}, {worst['n_elements']} el.) over {len(rows)} rows"
+    )
 
 
 def references(case: Case) -> dict[str, float]:

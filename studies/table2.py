@@ -19,5 +19,9 @@ def save(results: static_tables.TableResults, out_dir: Path) -> list[Path]:
     return static_tables.save(results, out_dir, NAME)
 
 
+def headline(results: static_tables.TableResults) -> str:
+    return static_tables.headline(results)
+
+
 if __name__ == "__main__":
     raise SystemExit(study_main(__import__(__name__)))

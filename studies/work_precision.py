@@ -41,8 +41,9 @@ from pathlib import Path
 import numpy as np
 
 import ancf_casadi as ac
+from ancf_casadi.app.study_command import check_jobs
 from ancf_casadi.kernels.preintegration import select_kernel
-from ancf_casadi.progress import Progress
+from ancf_casadi.progress import Heartbeat, Progress
 from ancf_casadi.selection.models import median_cpu
 
 from ._io import save_figure, write_csv
@@ -353,6 +354,13 @@ def save(results: dict, out_dir: Path) -> list[Path]:
     return paths
 
 
+def headline(results: dict) -> str:
+    """The number of runs, the Pareto-optimal ones, and the processes."""
+    rows = results["rows"]
+    front = sum(bool(r.get("pareto")) for r in rows)
+    return f"{len(rows)} runs, {front} on a Pareto front, {results['jobs']} processes, {results['wall_s']:.0f} s wall"
+
+
 def main(argv=None) -> int:
     """``python -m studies.work_precision [--out DIR] [--fast] [--jobs N]``."""
     import argparse
@@ -360,12 +368,21 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog=f"python -m studies.{NAME}", description=TITLE)
     parser.add_argument("--out", type=Path, default=Path("ancf-out"))
     parser.add_argument("--fast", action="store_true", help="a reduced set that runs in about a minute")
-    parser.add_argument("--jobs", type=int, default=None, help="processes (default: the cores available)")
+    parser.add_argument(
+        "--jobs", type=int, default=None, help="processes (default: the cores available); capped at the cores"
+    )
     args = parser.parse_args(argv)
-    results = run(fast=args.fast, jobs=args.jobs)
-    for path in save(results, args.out):
+    try:
+        jobs = check_jobs(args.jobs)
+    except ValueError as exc:
+        parser.error(str(exc))
+    with Heartbeat(f"study {NAME}"):
+        results = run(fast=args.fast, jobs=jobs)
+        paths = save(results, args.out)
+    for path in paths:
         print(path)
     print(f"wall time {results['wall_s']:.1f} s with {results['jobs']} processes")
+    print(f"study {NAME}: {headline(results)}")
     return 0
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from ancf_casadi.app.auto import AutoModel
 from ancf_casadi.app.auto import apply as apply_choice
 from ancf_casadi.app.outdir import OutError, check_out
-from ancf_casadi.app.study_command import cmd_study
+from ancf_casadi.app.study_command import PAPER_STUDIES, cmd_study, study_listing
 from ancf_casadi.elements import ELEMENTS
 from ancf_casadi.model.points import pad3, point
 from ancf_casadi.results.pictures import PictureOptions, frame_indices, write_outputs
@@ -286,11 +286,29 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("elements", help="list every element")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_elements)
-    p = sub.add_parser("study", help="run a study (tables and figures); NAME = paper (the paper's examples) or all")
-    p.add_argument("name", nargs="?")
-    p.add_argument("--list", action="store_true")
-    p.add_argument("--out", default="ancf-out")
-    p.add_argument("--fast", action="store_true", help="a reduced set that runs in seconds")
+    p = sub.add_parser(
+        "study",
+        help="run a study (tables and figures); NAME = paper (the paper's examples) or all",
+        description="Run a study: its tables (CSV, JSON) and figures (PNG) go to --out; it ends with a line "
+        "'study NAME: STATUS; HEADLINE'.",
+        epilog="studies:\n"
+        + study_listing()
+        + "\n  all                every study\n  paper              "
+        + ", ".join(PAPER_STUDIES),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("name", nargs="?", metavar="NAME", help="a study (listed below), paper or all")
+    p.add_argument("--list", action="store_true", help="list the studies with a one-line description and exit")
+    p.add_argument("--out", default="ancf-out", help="folder of the tables and figures (default: ancf-out)")
+    p.add_argument("--fast", action="store_true", help="a reduced set of runs (seconds to a few minutes)")
+    p.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        metavar="N",
+        help="processes, for the studies that take it (work_precision; default: the cores available); "
+        "capped at the cores",
+    )
     p.set_defaults(func=cmd_study)
     p = sub.add_parser("solve", help="run a scene file")
     p.add_argument("scene")

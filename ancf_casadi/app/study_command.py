@@ -1,7 +1,11 @@
 """``ancf-casadi study``: run registered studies, and say which of their runs did not converge.
 
 A study prints every run that did not converge and exits 1, unless the failure is the documented point of
-the study (its module's ``EXPECTED_FAILURES`` says why; the failure is then shown as such).
+the study (its module's ``EXPECTED_FAILURES`` says why; the failure is then shown as such).  It ends with one
+line ``study NAME: STATUS; HEADLINE``: the study module's ``headline(results)`` (a table's largest difference
+from the paper, a dynamic study's final tip), else the number of its rows.  Runs are never silent:
+:class:`ancf_casadi.progress.Heartbeat` writes a line naming the study whenever stderr was quiet for 5 s.
+``--jobs N`` goes to the studies whose ``run`` takes ``jobs``; ``N`` is capped at the cores available.
 
 Studies run with one BLAS thread (:func:`ancf_casadi.kernels.blas.single_threaded`): their dense linear algebra is small
 (Gauss rules, mass factorisations of a few hundred coordinates), where waking OpenBLAS's threads costs
@@ -11,12 +15,15 @@ more than the work (the figures: ``benchmarks/README.md``, "The library's own ru
 from __future__ import annotations
 
 import importlib
+import inspect
+import os
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
 
 from ancf_casadi.app.outdir import OutError, check_out
 from ancf_casadi.kernels.blas import single_threaded
+from ancf_casadi.progress import Heartbeat
 from ancf_casadi.status import Status
 
 
@@ -35,27 +42,78 @@ def _studies() -> dict[str, str]:
     return {ep.name: ep.value for ep in entry_points(group=STUDY_GROUP)}
 
 
+def study_listing() -> str:
+    """One line per registered study: its name and its one-line title (``study --help``, ``study --list``)."""
+    lines = []
+    for name, target in sorted(_studies().items()):
+        mod = importlib.import_module(target)
+        lines.append(f"  {name:<18} {mod.TITLE}")
+    return "\n".join(lines)
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def check_jobs(jobs: int | None, option: str = "--jobs") -> int | None:
+    """``jobs`` refused below 1 naming ``option``, and capped at :func:`cores` with a word on stderr."""
+    if jobs is None:
+        return None
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"{option}: must be a positive number of processes, got {jobs!r}")
+    n = cores()
+    if jobs > n:
+        sys.stderr.write(f"ancf-casadi: {option} {jobs} capped at the {n} cores available\n")
+        return n
+    return jobs
+
+
+def takes_jobs(module) -> bool:
+    return "jobs" in inspect.signature(module.run).parameters
+
+
+def headline(module, results) -> str:
+    """The study's headline figure: its ``headline(results)``, else the number of rows it wrote."""
+    own = getattr(module, "headline", None)
+    if own is not None:
+        return str(own(results))
+    rows = results.get("rows") if isinstance(results, dict) else getattr(results, "rows", None)
+    return f"{len(rows)} rows" if rows is not None else "done"
+
+
 def cmd_study(args) -> int:
     studies = _studies()
     if args.list or not args.name:
-        for name, target in sorted(studies.items()):
-            mod = importlib.import_module(target)
-            print(f"{name:<14} {mod.TITLE}")
+        print(study_listing())
         return 0
     groups = {"all": sorted(studies), "paper": [s for s in PAPER_STUDIES if s in studies]}
     names = groups.get(args.name, [args.name])
     for name in names:
         if name not in studies:
             return _fail(f"study: unknown study {name!r}; known: all, paper, {', '.join(sorted(studies))}")
+    modules = {name: importlib.import_module(studies[name]) for name in names}
+    jobs = getattr(args, "jobs", None)
+    if jobs is not None:
+        parallel = [name for name, mod in modules.items() if takes_jobs(mod)]
+        if not parallel:
+            return _fail(f"--jobs: study {args.name} runs in one process; --jobs is taken by: work_precision")
+        try:
+            jobs = check_jobs(jobs)
+        except ValueError as exc:
+            return _fail(str(exc))
     try:
         check_out(Path(args.out))
     except OutError as exc:
         return _fail(str(exc))
     code = 0
-    for name in names:
-        module = importlib.import_module(studies[name])
-        with single_threaded():
-            results = module.run(fast=args.fast)
+    for name, module in modules.items():
+        extra = {"jobs": jobs} if jobs is not None and takes_jobs(module) else {}
+        with single_threaded(), Heartbeat(f"study {name}"):
+            results = module.run(fast=args.fast, **extra)
             paths = module.save(results, args.out)
         for path in paths:
             print(path)
@@ -69,6 +127,11 @@ def cmd_study(args) -> int:
             sys.stderr.write(f"ancf-casadi: study {name}: {where}: {status}{'; ' + detail if detail else ''}{tag}\n")
         if failed and not expected:
             code = 1
+        status = "failed" if failed and not expected else "ok"
+        if failed:
+            status += f", {len(failed)} run{'s' if len(failed) > 1 else ''} not converged"
+            status += " (expected)" if expected else ""
+        print(f"study {name}: {status}; {headline(module, results)}", flush=True)
     return code
 
 

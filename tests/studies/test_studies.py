@@ -44,6 +44,10 @@ def test_cli_study_writes_csv_and_png(tmp_path):
     res = run_cli("study", "table5", "--fast", "--out", tmp_path)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "table5.csv").exists() and (tmp_path / "table5.png").exists()
+    # the last line: the status and the table's largest difference from the paper (the tests' bound, 5e-8 m)
+    last = res.stdout.strip().splitlines()[-1]
+    assert last.startswith("study table5: ok; largest |ours - paper| ") and " m (" in last, last
+    assert float(last.split("| ")[1].split(" m")[0]) < 5e-8
     listing = run_cli("study", "--list")
     assert {"table2", "table3", "table5"} <= {ln.split()[0] for ln in listing.stdout.splitlines()}
 
