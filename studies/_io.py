@@ -34,11 +34,12 @@ def write_tables(
     return paths
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Lay out, write (PNG, 130 dpi) and close a matplotlib figure."""
+def save_figure(fig, path: Path, rect: tuple[float, float, float, float] | None = None) -> Path:
+    """Lay out (within ``rect`` of the figure, leaving the rest to a figure legend), write (PNG, 130 dpi) and
+    close a matplotlib figure."""
     import matplotlib.pyplot as plt
 
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -28,6 +28,10 @@ from ._io import save_figure, write_csv
 ELEMENTS = ("omsh", "shen", "patsh", "ne")
 MESHES = (5, 10, 20, 50, 100)
 FAST_MESHES = (5, 10)
+# every row's |ours - paper| stays below this (tests/studies/test_study_registry.py and test_studies.py assert
+# it; the printed values carry 5e-9 m, and the largest difference measured is below that): drawn on the figure
+BOUND_M = 5e-8
+PRINTED_M = 5e-9  # half a unit of the printed values' last digit (8 decimals)
 PAPER_CSV = Path(__file__).parent / "data" / "paper_tables.csv"
 COLUMNS = (
     "case",
@@ -235,7 +239,10 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
     plt = pyplot()
     case = res.case
     labels = {e: ac.get_element(e).label for e in ELEMENTS}
-    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(12, 4.8))
+    # left: the tips as printed; middle: their distance from the paper's reference on a log scale, where the
+    # converged curves that the left panel's scale squashes together come apart; right: the paper's values
+    fig, (ax, ax_ref, ax_err) = plt.subplots(1, 3, figsize=(17, 5.6))
+    paper_ref = references(case)["paper reference"]
     for i, element in enumerate(dict.fromkeys(r["element"] for r in res.rows)):
         color = f"C{i}"
         rows = [r for r in res.rows if r["element"] == element]
@@ -244,16 +251,13 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
         ax.plot(
             n, [r["paper_tip_uy"] for r in rows], "x", color=color, ms=10, mew=2, label=f"{labels[element]} (paper)"
         )
+        ax_ref.loglog(n, [max(abs(r["tip_uy"] - paper_ref), 1e-12) for r in rows], "o-", color=color)
         full = [r for r in res.full_clamp if r["element"] == element]
         if full:
-            ax.plot(
-                [r["n_elements"] for r in full],
-                [r["tip_uy"] for r in full],
-                "s--",
-                color=color,
-                mfc="none",
-                label=f"{labels[element]} (full clamp)",
-            )
+            nf = [r["n_elements"] for r in full]
+            style = {"color": color, "mfc": "none"}
+            ax.plot(nf, [r["tip_uy"] for r in full], "s--", label=f"{labels[element]} (full clamp)", **style)
+            ax_ref.loglog(nf, [max(abs(r["tip_uy"] - paper_ref), 1e-12) for r in full], "s--", **style)
         ax_err.loglog(n, [max(r["abs_error"], 1e-12) for r in rows], "o-", color=color, label=labels[element])
     for j, (lbl, val) in enumerate(references(case).items()):
         ax.axhline(val, color="k", ls=[":", "-.", "--"][j % 3], lw=1, label=f"{lbl}: {val:.8f}")
@@ -261,31 +265,41 @@ def _plot(res: TableResults, out_dir: Path, name: str) -> list[Path]:
     ax.set_xlabel("number of elements")
     ax.set_ylabel("tip vertical displacement (m)")
     ax.set_title(f"{case.table}: {case.name.replace('_', ' ')}")
-    ax.legend(fontsize=6.5, ncol=2)
-    ax_err.axhline(5e-8, color="r", ls="--", lw=1, label="5e-8 m")
+    ax_ref.set_xlabel("number of elements")
+    ax_ref.set_ylabel("|tip - paper's reference| (m)")
+    ax_ref.set_title("distance from the reference (o: paper clamp, s: full)")
+    # the legend below the panels, where it covers no line (the reference lines run along the curves)
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=7, frameon=False)
+    ax_err.axhline(BOUND_M, color="r", ls="--", lw=1, label=f"{BOUND_M:.0e} m (the tests' bound)")
+    ax_err.axhline(PRINTED_M, color="gray", ls=":", lw=1, label=f"{PRINTED_M:.0e} m (the printed values' rounding)")
     ax_err.set_xlabel("number of elements")
     ax_err.set_ylabel("|ours - paper| (m)")
     ax_err.set_title("agreement with the printed values")
-    ax_err.legend(fontsize=8)
-    paths = [save_figure(fig, out_dir / f"{name}.png")]
+    # room above the bound for the legend, which then covers no point
+    ax_err.set_ylim(top=30 * BOUND_M)
+    ax_err.legend(fontsize=7, loc="upper center", ncol=3)
+    paths = [save_figure(fig, out_dir / f"{name}.png", rect=(0.0, 0.17, 1.0, 1.0))]
     if res.histories:
-        fig, ax = plt.subplots(figsize=(6.4, 4.5))
+        # the meshes' histories nearly coincide: a marker and a size per mesh (the coarse ones larger, drawn
+        # first, so that every mesh shows), and on the right each one's distance from its own converged value
+        fig, (ax, ax_gap) = plt.subplots(1, 2, figsize=(12, 4.8))
+        markers = ("o", "s", "^", "v", "D", "P", "X")
         for i, (n, hist) in enumerate(sorted(res.histories.items())):
-            ax.plot(range(len(hist["ipopt"])), hist["ipopt"], "o-", color=f"C{i}", ms=3, label=f"IPOPT, {n} el.")
-            ax.plot(
-                range(len(hist["newton"])),
-                hist["newton"],
-                "s--",
-                color=f"C{i}",
-                ms=3,
-                mfc="none",
-                label=f"Newton, {n} el.",
-            )
+            mk, size = markers[i % len(markers)], 9 - 1.2 * i
+            for solver, ls in (("ipopt", "-"), ("newton", "--")):
+                h = hist[solver]
+                style = {"color": f"C{i}", "marker": mk, "ls": ls, "ms": size, "mfc": "none" if ls == "--" else None}
+                ax.plot(range(len(h)), h, label=f"{'IPOPT' if solver == 'ipopt' else 'Newton'}, {n} el.", **style)
+                gap = [max(abs(v - h[-1]), 1e-16) for v in h[:-1]]
+                ax_gap.semilogy(range(len(gap)), gap, **style)
         ref = references(case)
         ax.axhline(ref["paper reference"], color="k", ls=":", lw=1, label="paper's analytical value")
         ax.set_xlabel("solver iteration")
         ax.set_ylabel("NE tip vertical displacement (m)")
         ax.set_title(f"NE iteration history ({case.table}; paper Fig. {7 if case.force else 9})")
-        ax.legend(fontsize=7, ncol=2)
+        ax.legend(fontsize=7, ncol=2, loc="center right")
+        ax_gap.set_xlabel("solver iteration")
+        ax_gap.set_ylabel("|tip - its last iterate| (m)")
+        ax_gap.set_title("convergence of each mesh (solid: IPOPT, dashed: Newton)")
         paths.append(save_figure(fig, out_dir / f"{name}_iterations.png"))
     return paths

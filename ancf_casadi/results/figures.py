@@ -224,6 +224,8 @@ def animate(
     head = fig.suptitle("", fontsize=10, x=0.98, ha="right")
     note = f" (displacements × {f:g})" if f != 1.0 else ""
     fig.set_dpi(80)
+    # the axis labels inside the frame, the legend and the time line above the panels (room at the top)
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.9))
     for artist in (*lines, *traces, head):
         artist.set_animated(True)  # drawn per frame over the background, which is drawn once (blitting)
     canvas = fig.canvas
