@@ -66,9 +66,12 @@ class _Stamped:
     def __init__(self, stream) -> None:
         self.stream = stream
         self.last = time.perf_counter()
+        self.open_line = False  # the last write left a line open (a terminal's bar, redrawn with a carriage return)
 
     def write(self, text: str) -> int:
         self.last = time.perf_counter()
+        if text:
+            self.open_line = not text.endswith("\n")
         return self.stream.write(text)
 
     def __getattr__(self, name: str):
@@ -106,7 +109,8 @@ class Heartbeat:
         while not self._stop.wait(max(0.01, stream.last + self.interval_s - time.perf_counter())):
             now = time.perf_counter()
             if now - stream.last >= self.interval_s:
-                stream.write(f"{self.label}: running, {now - self.start:.0f} s\n")
+                head = "\n" if stream.open_line else ""
+                stream.write(f"{head}{self.label}: running, {now - self.start:.0f} s\n")
                 stream.flush()
                 self.beats += 1
 

@@ -76,6 +76,13 @@ def test_heartbeat_is_quiet_when_stderr_was_written_to_and_restores_stderr(capsy
     assert hb.beats == 1 and err[-1].startswith("study quick: running, "), err
 
 
+def test_heartbeat_starts_a_line_of_its_own_after_a_terminal_bar(capsys):
+    with Heartbeat("study bar", interval_s=0.2):
+        sys.stderr.write("\rbar [###   ] 1/3")
+        time.sleep(0.3)
+    assert capsys.readouterr().err.startswith("\rbar [###   ] 1/3\nstudy bar: running, ")
+
+
 def _probe(monkeypatch, with_jobs: bool, headline=None) -> list:
     calls: list = []
     probe = types.ModuleType("ancf_casadi_jobs_probe")
