@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 import ancf_casadi_studies
-from ancf_casadi.app.study_command import STUDY_GROUP, SUCCESS, failures
+from ancf_casadi.app.study_command import STUDY_GROUP, SUCCESS, failures, headline
 from ancf_casadi.kernels.blas import single_threaded
 
 REGISTERED = dict(sorted((ep.name, ep.value) for ep in entry_points(group=STUDY_GROUP)))
@@ -180,5 +180,8 @@ def test_a_fast_study_run_writes_its_declared_outputs_with_finite_numbers(name, 
         assert not _not_finite_cells(name, rows), (path.name, _not_finite_cells(name, rows)[:5])
     for path in (p for p in paths if p.suffix == ".json"):
         assert all(math.isfinite(x) for x in _numbers(_json(path))), path.name
+    # the run's last line on the command line: one line, a figure and no NaN
+    line = headline(module, results)
+    assert line and "\n" not in line and "nan" not in line.lower(), line
     if name in CHECKS:
         CHECKS[name](name, results, tmp_path)
