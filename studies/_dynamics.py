@@ -134,12 +134,16 @@ def tip_history(tr) -> np.ndarray:
 
 def headline(results: dict) -> str:
     """The final tip of every element's trajectory (a study's ``{"trajectories": {element: Trajectory}}``)."""
+    trajectories = results["trajectories"]
+    t_end = max(float(tr.t[-1]) for tr in trajectories.values())
     parts = []
-    for el, tr in results["trajectories"].items():
+    for el, tr in trajectories.items():
         tip = tip_history(tr)[-1]
-        parts.append(f"{el} ({', '.join(f'{v:.4f}' for v in tip)})")
-    t_end = max(float(tr.t[-1]) for tr in results["trajectories"].values())
-    return f"tip at t = {t_end:g} s: " + ", ".join(parts) + " m"
+        part = f"{el} ({', '.join(f'{v:.4f}' for v in tip)}) m"
+        if not tr.status.ok:  # a run that stopped early: its last tip, when, and why
+            part += f" {tr.status.value} at t = {float(tr.t[-1]):g} s"
+        parts.append(part)
+    return f"tip at t = {t_end:g} s: " + ", ".join(parts)
 
 
 def rows_of(trajectories: dict) -> list[dict]:

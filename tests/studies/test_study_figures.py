@@ -114,3 +114,27 @@ def test_the_animation_keeps_its_axis_labels_inside_the_frame(monkeypatch, tmp_p
                 box,
                 frame,
             )
+
+
+def test_a_dynamic_headline_says_where_a_run_stopped():
+    from types import SimpleNamespace
+
+    from ancf_casadi.status import Status
+    from ancf_casadi_studies import _dynamics as dyn
+
+    def run(status, t_end, tip):
+        t = np.linspace(0.0, t_end, 3)
+        path = np.array([[1.0, 0.0], [1.0, 0.0], tip])
+        return SimpleNamespace(
+            model=SimpleNamespace(moving_supports=True), point_history=lambda: path, t=t, status=status
+        )
+
+    line = dyn.headline(
+        {
+            "trajectories": {
+                "ne": run(Status.CONVERGED, 0.5, (0.1, -0.9)),
+                "x": run(Status.NEWTON_FAILED, 0.01, (1.0, 0.0)),
+            }
+        }
+    )
+    assert line == "tip at t = 0.5 s: ne (0.1000, -0.9000) m, x (1.0000, 0.0000) m newton_failed at t = 0.01 s"
