@@ -46,8 +46,11 @@ def study_listing() -> str:
     """One line per registered study: its name and its one-line title (``study --help``, ``study --list``)."""
     lines = []
     for name, target in sorted(_studies().items()):
-        mod = importlib.import_module(target)
-        lines.append(f"  {name:<18} {mod.TITLE}")
+        try:  # an installed plugin that fails to import is listed as such, and breaks no other command
+            title = importlib.import_module(target).TITLE
+        except Exception as exc:  # noqa: BLE001 - any failure of a third-party module
+            title = f"(cannot be imported: {type(exc).__name__}: {exc})"
+        lines.append(f"  {name:<18} {title}")
     return "\n".join(lines)
 
 

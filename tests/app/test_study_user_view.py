@@ -149,3 +149,11 @@ def test_study_help_lists_every_study_and_explains_every_option():
     for option in ("--list", "--out OUT", "--fast", "--jobs N"):
         line = next(ln for ln in text.splitlines() if ln.strip().startswith(option))
         assert len(line.strip()) > len(option) + 5, line  # a help text beside it
+
+
+def test_a_study_that_cannot_be_imported_is_listed_as_such_and_breaks_no_command(monkeypatch, capsys):
+    from ancf_casadi.app import cli
+
+    monkeypatch.setattr(study_command, "_studies", lambda: {"broken": "ancf_casadi_no_such_study_module"})
+    assert "broken             (cannot be imported: ModuleNotFoundError" in study_command.study_listing()
+    assert cli.main(["elements"]) == 0
