@@ -8,6 +8,7 @@ is never silent; a run that ends before the first interval prints nothing.  ``en
 
 from __future__ import annotations
 
+import re
 import sys
 import threading
 import time
@@ -61,15 +62,23 @@ class Progress:
 
 
 class _Stamped:
-    """A text stream that records when it was last written to (the rest is the stream's own)."""
+    """A text stream that records when it was last written to, and starts every line with ``prefix`` (but
+    those that already do); the rest is the stream's own."""
 
-    def __init__(self, stream) -> None:
+    def __init__(self, stream, prefix: str = "") -> None:
         self.stream = stream
+        self.prefix = prefix
         self.last = time.perf_counter()
         self.open_line = False  # the last write left a line open (a terminal's bar, redrawn with a carriage return)
 
     def write(self, text: str) -> int:
         self.last = time.perf_counter()
+        if self.prefix and text:
+            pieces = re.split(r"(?<=\n)", text)  # each ends in a newline but maybe the last
+            text = "".join(
+                self.prefix + p if p and (k or not self.open_line) and not p.startswith(self.prefix) else p
+                for k, p in enumerate(pieces)
+            )
         if text:
             self.open_line = not text.endswith("\n")
         return self.stream.write(text)
@@ -84,8 +93,10 @@ class Heartbeat:
     been written there for ``interval_s`` seconds, so that a run whose single steps are long (one IPOPT
     solve of an optimal control, one integration) is never silent either.  The lines of :class:`Progress`
     and any other writes to ``sys.stderr`` inside the block count: no heartbeat follows them closer than
-    ``interval_s``.  Inside the block ``sys.stderr`` is a thin wrapper of the stream it was (restored on
-    exit); a thread waits and writes."""
+    ``interval_s``.  Where stderr is not a terminal, every line written inside the block starts with
+    ``label`` (``study slew: generalized_alpha: 40/100 ...``), so that a log says which run it came from.
+    Inside the block ``sys.stderr`` is a thin wrapper of the stream it was (restored on exit); a thread
+    waits and writes."""
 
     label: str
     interval_s: float = 5.0
@@ -97,7 +108,8 @@ class Heartbeat:
         if not self.enabled:
             return self
         self._saved = sys.stderr
-        self._stream = _Stamped(sys.stderr)
+        # a file or a pipe: every line names the run (a terminal's bar is redrawn in place: left as it is)
+        self._stream = _Stamped(sys.stderr, "" if sys.stderr.isatty() else f"{self.label}: ")
         sys.stderr = self._stream
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._beat, name=f"heartbeat {self.label}", daemon=True)

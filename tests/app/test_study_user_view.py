@@ -54,7 +54,9 @@ def test_a_long_quiet_study_prints_a_line_at_least_every_5_s_to_a_pipe(tmp_path)
     out = proc.stdout.read()
     assert proc.wait(timeout=60) == 0
     end = time.monotonic() - t0
-    started = next(t for t, ln in stamps if ln == "probe started")
+    # every line names the study, also those the study writes itself
+    assert all(ln.startswith("study slowprobe: ") for _, ln in stamps), stamps
+    started = next(t for t, ln in stamps if ln == "study slowprobe: probe started")
     beats = [(t, ln) for t, ln in stamps if ln.startswith("study slowprobe: running")]
     assert len(beats) >= 2, stamps
     times = [started] + [t for t, _ in beats] + [end]
@@ -72,15 +74,18 @@ def test_heartbeat_is_quiet_when_stderr_was_written_to_and_restores_stderr(capsy
         time.sleep(0.45)  # quiet for longer than the interval: one heartbeat
     assert sys.stderr is saved
     err = capsys.readouterr().err.splitlines()
-    assert err.count("a progress line") == 6
+    assert err.count("study quick: a progress line") == 6
     assert hb.beats == 1 and err[-1].startswith("study quick: running, "), err
 
 
-def test_heartbeat_starts_a_line_of_its_own_after_a_terminal_bar(capsys):
+def test_heartbeat_starts_a_line_of_its_own_after_an_open_line(capsys):
     with Heartbeat("study bar", interval_s=0.2):
-        sys.stderr.write("\rbar [###   ] 1/3")
+        sys.stderr.write("part of a line")
         time.sleep(0.3)
-    assert capsys.readouterr().err.startswith("\rbar [###   ] 1/3\nstudy bar: running, ")
+        sys.stderr.write(" ends\nnext")
+    err = capsys.readouterr().err
+    assert err.startswith("study bar: part of a line\nstudy bar: running, "), err
+    assert err.endswith(" s\nstudy bar:  ends\nstudy bar: next"), err
 
 
 def _probe(monkeypatch, with_jobs: bool, headline=None) -> list:
