@@ -190,10 +190,11 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 
 def headline(results: dict) -> str:
-    """The optimum's residual vibration, and how many times the rigid torques' is larger."""
+    """The residual tip vibration after the slew: the optimal torque's and the rigid torques'."""
     summary = results["summary"]
-    ratios = ", ".join(f"{k.replace('_', '-')} {v:.3g}x" for k, v in summary["ratio_to_optimal"].items())
-    return f"optimal slew: residual tip vibration {summary['optimal']['residual_vibration_m']:.2e} m ({ratios} that)"
+    cases = ("optimal", *summary["ratio_to_optimal"])
+    parts = ", ".join(f"{k.replace('_', '-')} {summary[k]['residual_vibration_m']:.2e} m" for k in cases)
+    return f"residual tip vibration: {parts}"
 
 
 def save(results: dict, out_dir: Path) -> list[Path]:
