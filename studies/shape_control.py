@@ -145,10 +145,13 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
 
 
 def headline(results: dict) -> str:
-    """The largest distance of a tip from its target, over every case."""
-    rows = results["rows"]
+    """The largest distance of a tip from its target, over the cases that converged (the others are listed
+    as failures above the headline)."""
+    rows = [r for r in results["rows"] if r["success"]]
+    if not rows:
+        return "no case converged"
     worst = max(float(r["target_error"]) for r in rows)
-    return f"largest tip distance from its target {worst:.1e} m over {len(rows)} cases"
+    return f"largest tip distance from its target {worst:.1e} m over {len(rows)} converged cases"
 
 
 def save(results: dict, out_dir: Path) -> list[Path]:
