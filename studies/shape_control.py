@@ -144,6 +144,16 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     return {"rows": rows, "shapes": shapes, "export": export, "total_s": time.perf_counter() - t_all}
 
 
+def headline(results: dict) -> str:
+    """The largest distance of a tip from its target, over the cases that converged (the others are listed
+    as failures above the headline)."""
+    rows = [r for r in results["rows"] if r["success"]]
+    if not rows:
+        return "no case converged"
+    worst = max(float(r["target_error"]) for r in rows)
+    return f"largest tip distance from its target {worst:.1e} m over {len(rows)} converged cases"
+
+
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     summary = {"cases": results["rows"], "export": results["export"], "total_s": results["total_s"]}

@@ -189,6 +189,14 @@ def run(fast: bool = False, progress: bool | None = None) -> dict:
     return {"rows": rows, "summary": summary, "_plot": hists}
 
 
+def headline(results: dict) -> str:
+    """The residual tip vibration after the slew: the optimal torque's and the rigid torques'."""
+    summary = results["summary"]
+    cases = ("optimal", *summary["ratio_to_optimal"])
+    parts = ", ".join(f"{k.replace('_', '-')} {summary[k]['residual_vibration_m']:.2e} m" for k in cases)
+    return f"residual tip vibration: {parts}"
+
+
 def save(results: dict, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     paths = write_tables(out_dir, NAME, results["rows"], COLUMNS, results["summary"])
